@@ -53,6 +53,9 @@ def main() -> None:
         out[f"{name}_129_work_units"] = round(sol.work_units, 1)
         out[f"{name}_129_converged"] = sol.converged
         out[f"{name}_129_central_film_m"] = sol.central_film_thickness
+        out[f"{name}_129_cycles"] = sol.iterations
+        if name == "gear_newtonian":
+            _discretization_accuracy(out, con, lub, sol)
     deform = {}
     rng = np.random.default_rng(0)
     for n in (65, 129, 257, 513):
@@ -76,6 +79,7 @@ def main() -> None:
     out["warm_start_s"] = round(warm_t, 4)
     out["warm_speedup"] = round(cold2_t / warm_t, 2)
     out["warm_work_units"] = round(warm.work_units, 1)
+    out["cold_work_units"] = round(cold2.work_units, 1)
     out["warm_film_rel_diff"] = abs(warm.central_film_thickness - cold2.central_film_thickness) / (
         cold2.central_film_thickness
     )
@@ -89,6 +93,20 @@ def main() -> None:
         "numpy": np.__version__,
     }
     print(json.dumps(out))
+
+
+def _discretization_accuracy(out: dict, con, lub, sol) -> None:
+    """Algebraic error of the default stop against a tightly converged 129^2 solution, next to
+    the discretization error (change from 129^2 to 257^2) it must stay below."""
+    tight = solve_contact(con, lub, EhlNumerics(grid=129, tolerance=1e-8, max_cycles=80))
+    fine = solve_contact(con, lub, EhlNumerics(grid=257))
+    for key, attr in (("central", "central_film_thickness"), ("minimum", "minimum_film_thickness")):
+        ref = getattr(tight, attr)
+        out[f"algebraic_error_{key}_film_129"] = round(abs(getattr(sol, attr) - ref) / ref, 5)
+        out[f"grid_change_{key}_film_129_257"] = round(abs(getattr(fine, attr) - ref) / ref, 5)
+    out["algebraic_error_max_pressure_129"] = round(
+        abs(sol.max_pressure - tight.max_pressure) / tight.max_pressure, 6
+    )
 
 
 def _thermal(out: dict, gear, lub, near) -> None:

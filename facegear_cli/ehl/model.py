@@ -206,8 +206,12 @@ class EhlNumerics:
         the film is made; lightly loaded contacts need a longer inlet, e.g. (-4.5, 1.5, 3.0).
     levels : int or None
         Number of multigrid levels (None: coarsest grid 17 nodes per side).
-    tolerance : float
-        Convergence tolerance on the relative flux residual and the relative load error [-].
+    tolerance : float or None
+        Convergence tolerance on the residual (the mean pressure correction a local Newton
+        step would make, in units of the Hertz pressure) and on the relative load error [-].
+        None (default): solve to discretization accuracy, i.e. until the residual is below half
+        the estimated truncation error of the grid and the load error below 1e-3 (see
+        :func:`facegear_cli.ehl.solver.solve_contact`).
     max_cycles : int
         Maximum number of multigrid cycles on the finest level.
     thermal : bool
@@ -228,7 +232,7 @@ class EhlNumerics:
     grid: int = 129
     domain: tuple[float, float, float] = (-2.5, 1.5, 2.0)
     levels: int | None = None
-    tolerance: float = 1.0e-4
+    tolerance: float | None = None
     max_cycles: int = 40
     thermal: bool = False
     film_layers: int = 11
@@ -254,7 +258,7 @@ class EhlNumerics:
         n_max = int(round(math.log2(g - 1))) - 2
         if self.levels is not None and not (1 <= self.levels <= n_max):
             raise ValueError(f"levels = {self.levels!r}: allowed 1..{n_max} for grid {g}")
-        if not (0.0 < self.tolerance < 0.1):
+        if self.tolerance is not None and not (0.0 < self.tolerance < 0.1):
             raise ValueError(f"tolerance = {self.tolerance!r}: must lie in (0, 0.1)")
         if not (isinstance(self.max_cycles, (int, np.integer)) and self.max_cycles >= 1):
             raise ValueError(f"max_cycles = {self.max_cycles!r}: must be an integer >= 1")
@@ -284,7 +288,9 @@ class ContactSolution:
     body 1 and body 2 [N]; ``shear_1``/``shear_2`` the surface shear stress fields, shape
     (2, ny, nx) [Pa]. ``elastic_approach`` is the elastic deformation at the contact centre
     (delta_0 of paper Eq. 26) so that ``elastic_approach - central_film_thickness`` = ``approach``,
-    the rigid-body approach of distant points of the two bodies [m].
+    the rigid-body approach of distant points of the two bodies [m]. ``residual`` is the mean
+    pressure correction |r|/D over the pressurized nodes [p_H] (see
+    ``solver._correction_norm``), ``load_error`` the relative error of the load balance (Eq. 20).
 
     Thermal solutions (``numerics.thermal``) add ``temperature`` (nz, ny, nx) [K] on the equally
     spaced film layers (layer 0 is the surface of body 1, layer nz-1 the surface of body 2,

@@ -16,13 +16,28 @@ Algorithm (Venner & Lubrecht 2000):
   severe contacts, where coarse grids cannot carry the thin film), one that diverges is undone;
 * severe cases (alpha p_H large) are reached by a continuation in the pressure-viscosity
   coefficient on the coarsest grid (documented in :func:`solve_contact`);
+* oblique entrainment: the problem is solved in the frame where the larger entrainment
+  component runs along x (radii and velocity components swapped when |v_m| > |u_m|, so the
+  domain's inlet and outlet lie along the main flow), and where the flow turns across the
+  x lines (|v_m| > 0.5 |u_m|) or the grid is finer along y (a > 1.5 b, strong Poiseuille
+  coupling across the lines) every sweep adds a y-line sweep (alternating-direction line
+  relaxation, the y sweep under-relaxed by half; Venner & Lubrecht ch. 5 for anisotropic
+  operators); a sweep then counts as two work units;
+* where the solve in the chosen frame stalls (FIRST_FRAME_CYCLES) for entrainment beyond 27
+  degrees, it is repeated in the other frame and the converged one is returned (work units of
+  both reported);
+* stopping: by default at discretization accuracy, when the residual is below half the
+  fine-grid truncation error estimated from the FAS relative truncation error tau_h^2h
+  (``_truncation_error``) and the load error below 1e-3; an explicit ``tolerance`` replaces
+  both targets; the residual is measured as the mean pressure correction |r|/D
+  (``_correction_norm``), the cycling is steered by the flux residual (``_residual_norm``);
 * Ree-Eyring films: the relaxation linearizes the flux with a Poiseuille coefficient between
   the secant and the tangent one (the exact Yang-Wen flux split differently, see
   ``_kernels.eyring_coefficients``), which keeps sliding contacts stable; the discrete
   equations are unchanged.
 
-The solver works in a frame mirrored so that both entrainment components are >= 0 and maps the
-result back.
+The solver works in a frame mirrored so that both entrainment components are >= 0 (and swapped
+so that the larger one is along x) and maps the result back.
 
 .. [1] C. H. Venner, A. A. Lubrecht, Multilevel Methods in Lubrication, Elsevier 2000.
 """
@@ -58,6 +73,13 @@ NU2 = 2
 GAMMA = 1
 DELTA_MAX = 1.0  # largest pressure change per node and sweep [p_H]
 H0_STEP = 0.05  # largest H0 change per sweep (H0 is O(1) in Hertzian units)
+ALTERNATE_ABOVE = 0.5  # y-line sweeps as well once |v_m| > 0.5 |u_m| (entrainment > 27 deg)
+Y_OMEGA = 0.5
+ALTERNATE_KAPPA = 1.5  # ... and when the grid spacing along y is the finer one (a > 1.5 b)
+DISCRETIZATION_FRACTION = 0.5  # residual target: this fraction of the truncation error
+LOAD_TOLERANCE = 1.0e-3  # relative load error target at discretization accuracy (see _targets)
+THERMAL_PRESSURE_TOLERANCE = 3.0e-5  # pressure correction [p_H] inside the thermal coupling
+FIRST_FRAME_CYCLES = 12  # cycles in the first frame before an oblique solve tries the other
 P_CAP = 5.0  # pressures above 5 p_H only arise in diverging iterates; cap the laws there
 
 
@@ -73,6 +95,8 @@ class _Level:
     kg: np.ndarray
     kj: np.ndarray
     cd: float
+    kg_t: np.ndarray  # the same line kernels for lines along y (transposed grid)
+    kj_t: np.ndarray
 
 
 @dataclass
@@ -93,6 +117,7 @@ class _Problem:
     film: IsothermalFilm
     order: int
     factory: object = IsothermalFilm
+    alternate: bool = False  # alternating x- and y-line relaxation (oblique entrainment)
 
 
 def _make_level(n: int, prob: _Problem, domain) -> _Level:
@@ -106,8 +131,15 @@ def _make_level(n: int, prob: _Problem, domain) -> _Level:
     gap = 0.5 * X[None, :] ** 2 + 0.5 * cy * Y[:, None] ** 2
     op = DeformationOperator(n, n, hx * prob.a, hy * prob.b)
     cd = 2.0 * prob.ph * c.radius_x / (math.pi * c.reduced_modulus * prob.a**2)
+    kg, kj = _line_kernels(op.kernel)
+    kg_t, kj_t = _line_kernels(op.kernel.T)
+    return _Level(n, hx, hy, X, Y, gap, op, cd * kg, cd * kj, cd, cd * kg_t, cd * kj_t)
+
+
+def _line_kernels(k):
+    """Influence of a point change (kg) and of a distributive change (kj) of pressure on the
+    film at offsets m = -mo..mo along a line and l = 0..2 across it (``k[l, m]``, l across)."""
     mo = BAND + 2
-    k = op.kernel
     kfull = np.zeros((4, 2 * mo + 3))
     for lval in range(4):
         for m in range(-mo - 1, mo + 2):
@@ -125,10 +157,10 @@ def _make_level(n: int, prob: _Problem, domain) -> _Level:
             kj[lval, m + mo] = kk(m, lval) - 0.25 * (
                 kk(m - 1, lval) + kk(m + 1, lval) + kk(m, lval - 1) + kk(m, lval + 1)
             )
-    return _Level(n, hx, hy, X, Y, gap, op, cd * kg, cd * kj, cd)
+    return kg, kj
 
 
-def _switch(prob: _Problem) -> float:
+def _switch(prob: _Problem, transposed: bool = False) -> float:
     """Gauss-Seidel/Jacobi switch threshold, widened as the entrainment turns across the lines.
 
     With entrainment along y the wedge term has less leverage on a node than the Poiseuille
@@ -136,6 +168,8 @@ def _switch(prob: _Problem) -> float:
     to line; a wider Jacobi zone damps that.
     """
     um, vm = prob.contact.entrainment_velocity
+    if transposed:
+        um, vm = vm, um
     s2 = vm * vm / (um * um + vm * vm)
     return SWITCH + (SWITCH_ACROSS - SWITCH) * s2
 
@@ -170,6 +204,34 @@ def _residual(prob, level, P, H, eps, qx, qy, rhs):
         P, H, eps, qx, qy, rhs, level.hx, level.hy, prob.kappa, prob.order, r
     )
     return r
+
+
+def _diagonal(prob, level, eps, qx, qy) -> np.ndarray:
+    """Magnitude of the diagonal of the linearized discrete operator at the interior nodes.
+
+    The Poiseuille stencil plus the wedge term's elastic self-influence (the Gauss-Seidel
+    diagonal of ``_kernels.relax_lines``), shape (ny - 2, nx - 2).
+    """
+    e = eps
+    pois = (0.5 * (e[1:-1, :-2] + e[1:-1, 2:]) + e[1:-1, 1:-1]) / level.hx**2 + prob.kappa**2 * (
+        0.5 * (e[:-2, 1:-1] + e[2:, 1:-1]) + e[1:-1, 1:-1]
+    ) / level.hy**2
+    mo = (level.kg.shape[1] - 1) // 2
+    wedge = 1.5 * (qx[1:-1, 1:-1] / level.hx + prob.kappa * qy[1:-1, 1:-1] / level.hy)
+    return pois + np.abs(wedge) * level.kg[0, mo]
+
+
+def _correction_norm(P, r, diag) -> float:
+    """Mean pressure correction |r_ij| / D_ij over the pressurized interior nodes [p_H].
+
+    With D from :func:`_diagonal` this is the pressure change a local Newton step would make.
+    Unlike the flux residual it does not let the thick-film inlet dominate, where a 0.1%
+    pressure error is a large flux imbalance but does not move the film.
+    """
+    mask = P[1:-1, 1:-1] > 0.0
+    if not mask.any():
+        return math.inf
+    return float(np.mean(np.abs(r[1:-1, 1:-1][mask]) / diag[mask]))
 
 
 def _residual_norm(level, P, H, r) -> float:
@@ -234,6 +296,10 @@ def _sweeps(
             st.types,
             DELTA_MAX,
         )
+        if prob.alternate:
+            H = _film(level, st.P, st.H0)
+            eps, qx, qy, _tau = _coefficients(prob, level, st.P, H)
+            _relax_y_lines(prob, level, st, H, eps, qx, qy)
         g = _load(level, st.P)
         step = omega_h0 * (g - g_target) / prob.g0
         st.H0 += min(max(step, -H0_STEP), H0_STEP)
@@ -244,12 +310,48 @@ def _sweeps(
     return H, eps, qx, qy
 
 
+def _relax_y_lines(prob, level, st, H, eps, qx, qy):
+    """One sweep of line relaxation along y: the x-line kernel on the transposed grid.
+
+    With X' = Y, Y' = X the operator is L = kappa^2 L'(kappa' = 1/kappa, hx' = hy, hy' = hx,
+    q' = (q_y, q_x)/kappa), so the transposed system is relaxed with rhs' = rhs/kappa^2.
+    """
+    k = prob.kappa
+    P = np.ascontiguousarray(st.P.T)
+    _kernels.relax_lines(
+        P,
+        np.ascontiguousarray(H.T),
+        np.ascontiguousarray(eps.T),
+        np.ascontiguousarray(qy.T) / k,
+        np.ascontiguousarray(qx.T) / k,
+        np.ascontiguousarray(st.rhs.T) / (k * k),
+        level.kg_t,
+        level.kj_t,
+        level.hy,
+        level.hx,
+        1.0 / k,
+        OMEGA_GS * Y_OMEGA,
+        OMEGA_JA * Y_OMEGA,
+        _switch(prob, transposed=True),
+        prob.order,
+        st.dja,
+        st.types,
+        DELTA_MAX,
+    )
+    st.P[:, :] = P.T
+
+
 def _operator(prob, level, P, H0):
     """Return L(P) with zero right-hand side, the film and the coefficients."""
     H = _film(level, P, H0)
     eps, qx, qy, _tau = _coefficients(prob, level, P, H)
     zero = np.zeros_like(P)
     return _residual(prob, level, P, H, eps, qx, qy, zero), H, eps, qx, qy
+
+
+def _sweep_work(prob: _Problem, level: _Level, fine: _Level) -> float:
+    """Work units of one sweep on ``level``: fine-grid relaxations, two with y lines too."""
+    return (level.n / fine.n) ** 2 * (2.0 if prob.alternate else 1.0)
 
 
 def _cycle_sweep_bound(li: int) -> float:
@@ -269,7 +371,7 @@ def _cycle(prob, levels, li, st, g_target, counter, lowest=0, nu1=None, nu2=None
     nu2 = NU2 if nu2 is None else nu2
     gamma = GAMMA if gamma is None else gamma
     lev = levels[li]
-    weight = (lev.n / levels[-1].n) ** 2
+    weight = _sweep_work(prob, lev, levels[-1])
     if li <= lowest:
         _sweeps(prob, lev, st, 10 if li == 0 else 5, g_target, final=False)
         counter[0] += (10 if li == 0 else 5) * weight
@@ -360,6 +462,7 @@ def _problem(contact: Contact, lubricant: Lubricant, numerics: EhlNumerics, fact
         film=film,
         order=2,
         factory=factory,
+        alternate=abs(vm) > ALTERNATE_ABOVE * abs(um) or hz.a > ALTERNATE_KAPPA * hz.b,
     )
 
 
@@ -401,8 +504,11 @@ def solve_contact(
     Returns
     -------
     ContactSolution
-        ``converged`` is True when the relative flux residual and the relative load error are
-        below ``numerics.tolerance``; otherwise the best iterate is returned with a message.
+        ``converged`` is True when the residual (mean pressure correction [p_H]) and the
+        relative load error are below ``numerics.tolerance`` or, with ``tolerance=None``
+        (default), when the solution is at discretization accuracy (residual below half the
+        estimated truncation error, load error below 1e-3); otherwise the best iterate is
+        returned with a message.
 
     Notes
     -----
@@ -413,7 +519,44 @@ def solve_contact(
     t_start = time.perf_counter()
     numerics = numerics if numerics is not None else EhlNumerics()
     _validate(contact, lubricant, numerics)
+    um, vm = contact.entrainment_velocity
+    transpose = abs(vm) > abs(um)
+    oblique = abs(vm) > ALTERNATE_ABOVE * abs(um)
+    first = numerics
+    if oblique and not numerics.thermal:
+        first = replace(numerics, max_cycles=min(numerics.max_cycles, FIRST_FRAME_CYCLES))
+    sol = _solve_oriented(contact, lubricant, first, initial, film_factory, t_start, transpose)
+    if not sol.converged and oblique:
+        # oblique entrainment is solvable in both frames; where one stalls, try the other
+        # (entrainment near 90 degrees converges in the contact's own frame, 50-80 degrees in
+        # the swapped one)
+        other = _solve_oriented(
+            contact, lubricant, numerics, initial, film_factory, t_start, not transpose
+        )
+        total = sol.work_units + other.work_units
+        sol = replace(other if other.converged else sol, work_units=total)
+    return sol
+
+
+def _solve_oriented(contact, lubricant, numerics, initial, film_factory, t_start, transpose):
+    """Solve in the contact's frame or, with ``transpose``, with x and y swapped."""
+    if initial is not None and (
+        not isinstance(initial.state, dict) or initial.state.get("transposed", False) != transpose
+    ):
+        initial = None  # a solution in the other frame cannot start this one
+    if transpose:
+        sol = _solve_in_frame(
+            _transposed_contact(contact), lubricant, numerics, initial, film_factory, t_start
+        )
+        return _transposed_solution(sol)
+    return _solve_in_frame(contact, lubricant, numerics, initial, film_factory, t_start)
+
+
+def _solve_in_frame(contact, lubricant, numerics, initial, film_factory, t_start):
     if numerics.thermal:
+        if numerics.tolerance is None:
+            # the outer pressure <-> temperature coupling is tuned for a fixed pressure tolerance
+            numerics = replace(numerics, tolerance=THERMAL_PRESSURE_TOLERANCE)
         if film_factory is not None:
             raise ValueError(
                 "film_factory with numerics.thermal = True: the thermal solver supplies its own "
@@ -429,6 +572,41 @@ def solve_contact(
     factory = IsothermalFilm if film_factory is None else film_factory
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         return _solve_frame(contact, lubricant, numerics, initial, t_start, factory)
+
+
+def _transposed_contact(contact: Contact) -> Contact:
+    """The contact seen with x and y swapped (radii and velocity components exchanged)."""
+    return replace(
+        contact,
+        radius_x=contact.radius_y,
+        radius_y=contact.radius_x,
+        velocity_1=(contact.velocity_1[1], contact.velocity_1[0]),
+        velocity_2=(contact.velocity_2[1], contact.velocity_2[0]),
+    )
+
+
+def _swap_axes(field):
+    return None if field is None else np.ascontiguousarray(np.swapaxes(field, -1, -2))
+
+
+def _transposed_solution(sol: ContactSolution) -> ContactSolution:
+    """Map a solution of :func:`_transposed_contact` back to the caller's x-y frame."""
+    return replace(
+        sol,
+        x=sol.y,
+        y=sol.x,
+        pressure=_swap_axes(sol.pressure),
+        film=_swap_axes(sol.film),
+        hertz_semi_axes=(sol.hertz_semi_axes[1], sol.hertz_semi_axes[0]),
+        traction_1=(sol.traction_1[1], sol.traction_1[0]),
+        traction_2=(sol.traction_2[1], sol.traction_2[0]),
+        shear_1=_swap_axes(sol.shear_1[::-1]),
+        shear_2=_swap_axes(sol.shear_2[::-1]),
+        temperature=_swap_axes(sol.temperature),
+        solid_temperature_1=_swap_axes(sol.solid_temperature_1),
+        solid_temperature_2=_swap_axes(sol.solid_temperature_2),
+        state={**sol.state, "transposed": True},
+    )
 
 
 def _solve_frame(contact, lubricant, numerics, initial, t_start, factory):
@@ -449,11 +627,11 @@ def _solve_frame(contact, lubricant, numerics, initial, t_start, factory):
         hc_coarse = None
     else:
         st, wu, hc_coarse = _coarse_start(prob, levels, numerics)
-    it, wu2, conv, res, lerr = _fine_iterations(prob, levels, st, numerics)
+    it, wu2, conv, res, lerr, target = _fine_iterations(prob, levels, st, numerics)
     wu += wu2
     hc_fine = _interp_center(fine, _film(fine, st.P, st.H0))
     dh = abs(hc_fine - hc_coarse) / abs(hc_fine) if hc_coarse is not None else math.nan
-    return _finish(prob, fine, st, conv, res, lerr, wu, it, dh, t_start, numerics)
+    return _finish(prob, fine, st, conv, res, lerr, wu, it, dh, t_start, numerics, target)
 
 
 def _coarse_start(prob, levels, numerics):
@@ -475,11 +653,11 @@ def _coarse_start(prob, levels, numerics):
         )
         prob.lubricant = lub_s
         _sweeps(prob, lev, st, 60, prob.g0)
-        wu += 60 * (lev.n / levels[-1].n) ** 2
+        wu += 60 * _sweep_work(prob, lev, levels[-1])
     prob.film = full_film
     prob.lubricant = replace(prob.lubricant, pressure_viscosity=alpha)
     _sweeps(prob, lev, st, 100, prob.g0)
-    wu += 100 * (lev.n / levels[-1].n) ** 2
+    wu += 100 * _sweep_work(prob, lev, levels[-1])
     counter = [wu]
     hc_coarse = _interp_center(lev, _film(lev, st.P, st.H0))
     for li in range(1, len(levels)):
@@ -488,69 +666,136 @@ def _coarse_start(prob, levels, numerics):
         st = _LevelState(levels[li], _prolong(st.P), st.H0)
         for _ in range(FMG_CYCLES):
             saved = (st.P.copy(), st.H0)
-            before = _measure(prob, levels[li], st)[0]
+            before = _measure(prob, levels[li], st).flux
             _cycle(prob, levels, li, st, prob.g0, counter)
-            after, lerr = _measure(prob, levels[li], st)
-            if not (np.isfinite(st.P).all() and after < 10.0 * before and abs(lerr) < 0.5):
+            after = _measure(prob, levels[li], st)
+            if not (
+                np.isfinite(st.P).all()
+                and after.flux < 10.0 * before
+                and abs(after.load_error) < 0.5
+            ):
                 # a diverging cycle on this level: keep the interpolated coarse solution
                 st.P, st.H0 = saved
     return st, counter[0], (hc_coarse if len(levels) > 1 else None)
 
 
-def _measure(prob, fine, st):
+@dataclass
+class _Measure:
+    """Convergence measures of one iterate on the finest grid."""
+
+    flux: float  # mean relative flux residual (_residual_norm): steers the cycling
+    correction: float  # mean pressure correction (_correction_norm) [p_H]: the reported residual
+    load_error: float
+    residual: np.ndarray
+    diagonal: np.ndarray
+
+
+def _measure(prob, fine, st) -> _Measure:
     H = _film(fine, st.P, st.H0)
     eps, qx, qy, _tau = _coefficients(prob, fine, st.P, H)
     r = _residual(prob, fine, st.P, H, eps, qx, qy, st.rhs)
-    res = _residual_norm(fine, st.P, H, r)
-    lerr = (_load(fine, st.P) - prob.g0) / prob.g0
-    return res, lerr
+    diag = _diagonal(prob, fine, eps, qx, qy)
+    return _Measure(
+        flux=_residual_norm(fine, st.P, H, r),
+        correction=_correction_norm(st.P, r, diag),
+        load_error=(_load(fine, st.P) - prob.g0) / prob.g0,
+        residual=r,
+        diagonal=diag,
+    )
+
+
+def _truncation_error(prob, levels, st, m: _Measure) -> float:
+    """Estimate of the fine-grid truncation error as a pressure correction [p_H].
+
+    The FAS relative truncation error tau_h^2h = L_2h(I P_h) - I L_h(P_h) (injection I of the
+    pressure, full weighting of the residual; Brandt 1977, Venner & Lubrecht 2000 ch. 3) is
+    about (2^2 - 1) tau_h for the second-order discretization, so tau_h ~ tau_h^2h / 3; it is
+    measured like the residual, divided by the fine-grid diagonal at the coarse nodes
+    (:func:`_correction_norm`). Iterating the residual far below it does not bring the
+    discrete solution closer to the continuous one.
+    """
+    fine, coarse = levels[-1], levels[-2]
+    rr = m.residual.copy()
+    rr[st.P <= 0.0] = 0.0
+    pc = np.ascontiguousarray(st.P[::2, ::2])
+    lc, _h, _e, _x, _y = _operator(prob, coarse, pc, st.H0)
+    tau = lc - _restrict_full(rr)
+    diag = np.ones((fine.n, fine.n))
+    diag[1:-1, 1:-1] = m.diagonal
+    return _correction_norm(pc, tau, diag[::2, ::2][1:-1, 1:-1]) / 3.0
+
+
+def _targets(prob, levels, st, m: _Measure, numerics) -> tuple[float, float]:
+    """Residual and load-error targets: the user's tolerance, or discretization accuracy.
+
+    At discretization accuracy the load target is 1e-3: a relative load error e moves the
+    film by about 0.07 e and the pressure by e/3 (h ~ F^-0.07, p_H ~ F^1/3), far below the
+    grid's discretization error of the film (~1% at 129^2).
+    """
+    if numerics.tolerance is not None:
+        return numerics.tolerance, numerics.tolerance
+    if len(levels) < 2:
+        return LOAD_TOLERANCE, LOAD_TOLERANCE
+    return DISCRETIZATION_FRACTION * _truncation_error(prob, levels, st, m), LOAD_TOLERANCE
 
 
 def _fine_iterations(prob, levels, st, numerics):
-    """FAS cycles on the finest grid until the residual and load error meet the tolerance.
+    """FAS cycles on the finest grid until the pressure correction and load error meet the
+    targets (:func:`_targets`).
 
-    A cycle that does not reduce the residual by CYCLE_GAIN drops the coarsest level used
+    A cycle that does not reduce the flux residual by CYCLE_GAIN drops the coarsest level used
     (under-resolved severe contacts, where coarse grids cannot carry the thin film); a cycle that
-    increased the residual is undone. With one level left the cycle is plain relaxation.
+    increased it is undone. With one level left the cycle is plain relaxation.
+    Returns (cycles, work units, converged, residual, load error, residual target).
     """
     fi = len(levels) - 1
     counter = [0.0]
     lowest = 0
     conv = False
-    res_prev, lerr_prev = math.inf, math.inf
-    best = (math.inf, math.inf, st.P.copy(), st.H0)
+    prev = None
+    best = None
+    target = numerics.tolerance if numerics.tolerance is not None else math.nan
     it = 0
     for it in range(1, numerics.max_cycles + 1):
         saved = (st.P.copy(), st.H0)
         _cycle(prob, levels, fi, st, prob.g0, counter, lowest)
-        res, lerr = _measure(prob, levels[-1], st)
-        if not np.isfinite(res) or not np.isfinite(st.P).all():
+        m = _measure(prob, levels[-1], st)
+        if not np.isfinite(m.flux) or not np.isfinite(st.P).all():
             st.P, st.H0 = saved
-            res, lerr = res_prev, lerr_prev
             if lowest >= fi:
                 break
             lowest += 1
             continue
-        log.debug("cycle %d residual %.3e load error %.3e depth %d", it, res, lerr, fi - lowest)
-        if not (res < CYCLE_GAIN * res_prev) and lowest < fi:
-            if not (res < res_prev):
-                st.P, st.H0 = saved
-                res, lerr = res_prev, lerr_prev
+        log.debug(
+            "cycle %d flux residual %.3e correction %.3e load error %.3e depth %d",
+            it,
+            m.flux,
+            m.correction,
+            m.load_error,
+            fi - lowest,
+        )
+        flux_prev = prev.flux if prev is not None else math.inf
+        if not (m.flux < CYCLE_GAIN * flux_prev) and lowest < fi:
             lowest += 1
-        res_prev, lerr_prev = res, lerr
-        if res < best[0]:
-            best = (res, lerr, st.P.copy(), st.H0)
-        if res < numerics.tolerance and abs(lerr) < numerics.tolerance:
+            if not (m.flux < flux_prev):
+                st.P, st.H0 = saved
+                continue
+        prev = m
+        if best is None or m.flux < best[0].flux:
+            best = (m, st.P.copy(), st.H0)
+        target, load_target = _targets(prob, levels, st, m, numerics)
+        if m.correction < target and abs(m.load_error) < load_target:
             conv = True
             break
-    if not conv and np.isfinite(best[0]):
+    if best is None:
+        return it, counter[0], False, math.inf, math.inf, target
+    if not conv:
         # report the best iterate seen, not the last one
-        res_prev, lerr_prev = best[0], best[1]
-        st.P, st.H0 = best[2], best[3]
-    return it, counter[0], conv, res_prev, lerr_prev
+        prev, st.P, st.H0 = best[0], best[1], best[2]
+    return it, counter[0], conv, prev.correction, prev.load_error, target
 
 
-def _finish(prob, fine, st, conv, res, lerr, wu, it, dh, t_start, numerics):
+def _finish(prob, fine, st, conv, res, lerr, wu, it, dh, t_start, numerics, target):
     H = _film(fine, st.P, st.H0)
     eps, qx, qy, tau1 = _coefficients(prob, fine, st.P, H)
     p = st.P * prob.ph
@@ -596,10 +841,10 @@ def _finish(prob, fine, st, conv, res, lerr, wu, it, dh, t_start, numerics):
     elif not conv:
         msg = (
             f"not converged after {it} cycles: residual {res:.2e}, load error {lerr:.2e} "
-            f"(tolerance {numerics.tolerance:.1e})"
+            f"(target {target:.1e})"
         )
     else:
-        msg = f"converged in {it} cycles"
+        msg = f"converged in {it} cycles (residual {res:.1e} below {target:.1e})"
     if np.isfinite(film).all() and film.min() <= 0.0:
         conv = False
         msg += (

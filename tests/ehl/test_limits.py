@@ -15,6 +15,7 @@ import pytest
 
 from facegear_cli.ehl import EhlNumerics, hertz_scaling, solve_contact
 from facegear_cli.ehl.deformation import deformation
+from facegear_cli.ehl.solver import LOAD_TOLERANCE
 
 from . import naive
 from .conftest import E_REDUCED, moes_contact, table1_contact, table1_lubricant
@@ -61,8 +62,9 @@ def test_load_balance_and_summary():
     sol = solve_contact(con, lub, EhlNumerics(grid=33))
     dx = sol.x[1] - sol.x[0]
     dy = sol.y[1] - sol.y[0]
-    # Eq. 20 holds to the solver tolerance
-    assert sol.pressure.sum() * dx * dy == pytest.approx(con.load, rel=2e-4)
+    # Eq. 20 holds to the solver's load target at discretization accuracy
+    assert sol.pressure.sum() * dx * dy == pytest.approx(con.load, rel=LOAD_TOLERANCE)
+    assert abs(sol.load_error) < LOAD_TOLERANCE
     assert sol.converged
     assert np.all(sol.pressure >= 0.0)
     # delta_0 - h_c is the rigid approach (Eq. 26 bookkeeping)

@@ -3,9 +3,10 @@
 Table 1 gear contact (R_x = 15 mm, R_y = 150 mm, steel E = 2.1e11 Pa, nu = 0.3, eta0 = 0.04 Pa s,
 alpha = 2.2e-8 1/Pa, tau0 = 1e7 Pa, 6 m/s entrainment) with Ree-Eyring rheology on a 65^2 grid:
 converges across loads and slide-to-roll ratios with entrainment along the minor axis, and at
-oblique entrainment up to 90 degrees where 65^2 resolves the film; the heavily loaded oblique
-cases that this grid cannot resolve (the discrete film closes) come back with converged=False
-and a message.
+oblique entrainment up to 90 degrees where 65^2 resolves the film; at nominal load on 129^2 for
+entrainment angles 0-90 degrees; the heavily loaded oblique cases that 65^2 cannot resolve (the
+discrete film closes) come back with converged=False and a message. The frame switch at 45
+degrees (the solver swaps x and y when the entrainment turns past the diagonal) is continuous.
 """
 
 from __future__ import annotations
@@ -14,10 +15,12 @@ import numpy as np
 import pytest
 
 from facegear_cli.ehl import EhlNumerics, solve_contact
+from facegear_cli.ehl.solver import LOAD_TOLERANCE
 
 from .conftest import table1_contact, table1_lubricant
 
 NUM65 = EhlNumerics(grid=65, domain=(-2.5, 1.5, 2.0))
+NUM129 = EhlNumerics(grid=129)
 
 
 @pytest.mark.slow
@@ -30,7 +33,7 @@ def test_table1_converges(load_factor, slide_roll):
         NUM65,
     )
     assert sol.converged, sol.message
-    assert abs(sol.load_error) < NUM65.tolerance
+    assert abs(sol.load_error) < LOAD_TOLERANCE  # the load target at discretization accuracy
     assert sol.minimum_film_thickness > 0.0
     # isothermal Eyring traction: ~0 in rolling, 0.05-0.15 at full sliding (thermal lowers it)
     if slide_roll == 0.0:
@@ -72,3 +75,52 @@ def test_hard_cases_reported_not_raised(load_factor, angle, slide_roll):
         assert "not converged" in sol.message or "film closes" in sol.message
     else:
         assert sol.message.startswith("converged")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("angle,slide_roll", [(60.0, 0.5), (75.0, 0.0), (90.0, 0.0)])
+def test_table1_nominal_load_oblique_converges_on_129(angle, slide_roll):
+    # issue 5 robustness: nominal load, entrainment 60-90 degrees off the minor axis (alternating
+    # x/y line relaxation in the frame where the main flow runs along x)
+    sol = solve_contact(
+        table1_contact(9000.0, slide_roll=slide_roll, angle_deg=angle),
+        table1_lubricant("eyring"),
+        NUM129,
+    )
+    assert sol.converged, sol.message
+    assert sol.minimum_film_thickness > 0.0
+    assert abs(sol.load_error) < LOAD_TOLERANCE
+
+
+@pytest.mark.slow
+def test_frame_switch_at_45_degrees_is_continuous():
+    # 44 degrees is solved in the contact's frame, 46 degrees with x and y swapped (another
+    # domain orientation): film, pressure and friction must not jump. Measured on 129^2:
+    # +1.8% central, -1.9% minimum film, +0.3% peak pressure, +0.1% friction; the film's
+    # own change over 2 degrees is ~1.6% (slope of the 45-60 degree films)
+    lub = table1_lubricant("eyring")
+    a, b = (
+        solve_contact(table1_contact(9000.0, slide_roll=0.5, angle_deg=ang), lub, NUM129)
+        for ang in (44.0, 46.0)
+    )
+    assert a.converged and b.converged, (a.message, b.message)
+    assert b.state.get("transposed") and not a.state.get("transposed")
+    assert b.central_film_thickness == pytest.approx(a.central_film_thickness, rel=0.03)
+    assert b.minimum_film_thickness == pytest.approx(a.minimum_film_thickness, rel=0.05)
+    assert b.max_pressure == pytest.approx(a.max_pressure, rel=0.01)
+    assert b.friction_coefficient == pytest.approx(a.friction_coefficient, rel=0.03)
+    # fields come back in the caller's frame: x along R_x with the Hertz semi-axis a
+    assert b.pressure.shape == (b.y.size, b.x.size)
+    assert b.hertz_semi_axes == pytest.approx(a.hertz_semi_axes, rel=1e-12)
+    assert np.ptp(b.x) < np.ptp(b.y)  # R_y > R_x: the ellipse is long in y
+
+
+def test_mirrored_oblique_entrainment_gives_mirrored_fields():
+    # entrainment at -60 degrees is the mirror image (y -> -y) of +60 degrees
+    lub = table1_lubricant("newtonian")
+    num = EhlNumerics(grid=33)
+    up = solve_contact(table1_contact(900.0, angle_deg=60.0), lub, num)
+    down = solve_contact(table1_contact(900.0, angle_deg=-60.0), lub, num)
+    assert up.converged and down.converged
+    np.testing.assert_allclose(down.pressure, up.pressure[::-1, :], rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(down.y, -up.y[::-1], rtol=1e-12)
