@@ -5,7 +5,7 @@ Newtonian), time per deformation evaluation at 65^2..513^2 (DC-FFT, O(N log N)),
 from a neighbouring load against a cold start; thermal Eyring (film and solid layers) at 65^2
 and 129^2, thermal warm start from a neighbouring load, grid (65^2 -> 129^2 -> 257^2) and layer
 (11 -> 21 film layers, 15 -> 25 solid layers) convergence of the maximum temperature rise;
-peak memory, platform.
+peak memory, platform. ``--isothermal`` skips the thermal figures.
 """
 
 from __future__ import annotations
@@ -58,19 +58,26 @@ def main() -> None:
             _discretization_accuracy(out, con, lub, sol)
     deform = {}
     rng = np.random.default_rng(0)
-    for n in (65, 129, 257, 513):
+    sizes = (65, 129, 257, 513)
+    for n in sizes:
         op = DeformationOperator(n, n, 1e-5, 2e-5)
         p = rng.random((n, n))
         op(p)
         reps = max(3, int(2e6 / n**2))
-        t = time.perf_counter()
-        for _ in range(reps):
-            op(p)
-        deform[str(n)] = (time.perf_counter() - t) / reps
+
+        def run(o=op, q=p, k=reps):
+            for _ in range(k):
+                o(q)
+
+        deform[str(n)] = _best(run, repeat=5)[0] / reps
     out["deformation_s"] = {k: round(v, 6) for k, v in deform.items()}
     out["deformation_nlogn_ratio_513_over_129"] = round(
         deform["513"] / deform["129"] / (513**2 * math.log(513**2) / (129**2 * math.log(129**2))), 3
     )
+    # O(N log N): slope of log(time) against log(N log N) over 65^2..513^2 (1 = N log N)
+    nlogn = [n * n * math.log(n * n) for n in sizes]
+    slope = np.polyfit(np.log(nlogn), np.log([deform[str(n)] for n in sizes]), 1)[0]
+    out["deformation_loglog_slope_vs_nlogn"] = round(float(slope), 3)
     cold_t, cold = _best(lambda: solve_contact(gear, lub_n, num), repeat=2)
     near = Contact(9450.0, 0.015, 0.15, (6.3, 0.0), (5.7, 0.0), steel, steel)
     cold2_t, cold2 = _best(lambda: solve_contact(near, lub_n, num), repeat=2)
@@ -83,7 +90,8 @@ def main() -> None:
     out["warm_film_rel_diff"] = abs(warm.central_film_thickness - cold2.central_film_thickness) / (
         cold2.central_film_thickness
     )
-    _thermal(out, gear, lub_e, near)
+    if "--isothermal" not in sys.argv[1:]:
+        _thermal(out, gear, lub_e, near)
     out["peak_rss_mib"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
     out["platform"] = {
         "python": sys.version.split()[0],

@@ -8,7 +8,8 @@ Algorithm (Venner & Lubrecht 2000):
 * full multigrid start: the problem is solved on the coarsest grid from a Hertzian pressure,
   then each solution is interpolated to the next finer grid and improved there;
 * on every grid, x-line relaxation with the Gauss-Seidel/Jacobi-distributive switch
-  (``_kernels.relax_lines``), cavitation by projection P >= 0, film thickness recomputed after
+  (``_kernels.relax_lines``; the line systems carry the elastic self-coupling over a band that
+  widens with the cell aspect ratio, ``_band``, which the long gear ellipses need), cavitation by projection P >= 0, film thickness recomputed after
   every sweep by DC-FFT (``deformation.py``), H0 updated with a damped load-balance step;
 * FAS coarse-grid correction (V-cycles of the same relaxation; fine residual zeroed at
   cavitated nodes, load balance carried in FAS form, correction applied where P > 0); a cycle
@@ -59,7 +60,9 @@ from .model import Contact, ContactSolution, EhlNumerics, Lubricant
 
 log = logging.getLogger(__name__)
 
-BAND = 2  # half-width of the line systems
+BAND = 2  # half-width of the line systems (square cells)
+BAND_PER_ASPECT = 0.5  # band half-width per unit of cell aspect ratio (elongated cells)
+BAND_MAX = 16  # largest band half-width
 OMEGA_GS = 0.5
 OMEGA_JA = 0.4
 SWITCH = 0.3  # Jacobi where eps/h^2 < SWITCH * wedge diagonal (entrainment along x)
@@ -80,6 +83,7 @@ DISCRETIZATION_FRACTION = 0.5  # residual target: this fraction of the truncatio
 LOAD_TOLERANCE = 1.0e-3  # relative load error target at discretization accuracy (see _targets)
 THERMAL_PRESSURE_TOLERANCE = 3.0e-5  # pressure correction [p_H] inside the thermal coupling
 FIRST_FRAME_CYCLES = 12  # cycles in the first frame before an oblique solve tries the other
+RESIDUAL_CEILING = 1.0e-3  # largest residual target at discretization accuracy [p_H]
 P_CAP = 5.0  # pressures above 5 p_H only arise in diverging iterates; cap the laws there
 
 
@@ -131,15 +135,25 @@ def _make_level(n: int, prob: _Problem, domain) -> _Level:
     gap = 0.5 * X[None, :] ** 2 + 0.5 * cy * Y[:, None] ** 2
     op = DeformationOperator(n, n, hx * prob.a, hy * prob.b)
     cd = 2.0 * prob.ph * c.radius_x / (math.pi * c.reduced_modulus * prob.a**2)
-    kg, kj = _line_kernels(op.kernel)
-    kg_t, kj_t = _line_kernels(op.kernel.T)
+    aspect = (hy * prob.b) / (hx * prob.a)  # physical cell aspect ratio dy/dx
+    kg, kj = _line_kernels(op.kernel, _band(aspect, n))
+    kg_t, kj_t = _line_kernels(op.kernel.T, _band(1.0 / aspect, n))
     return _Level(n, hx, hy, X, Y, gap, op, cd * kg, cd * kj, cd, cd * kg_t, cd * kj_t)
 
 
-def _line_kernels(k):
+def _band(aspect: float, n: int) -> int:
+    """Half-width of the line systems for cells of aspect ratio ``aspect`` (across/along).
+
+    The elastic influence of a cell on its own line decays over about ``aspect`` cells (a
+    cell long across the line acts like a line load), so the band grows with it.
+    """
+    return int(min(max(BAND, math.ceil(BAND_PER_ASPECT * aspect)), BAND_MAX, (n - 7) // 2))
+
+
+def _line_kernels(k, band):
     """Influence of a point change (kg) and of a distributive change (kj) of pressure on the
     film at offsets m = -mo..mo along a line and l = 0..2 across it (``k[l, m]``, l across)."""
-    mo = BAND + 2
+    mo = band + 2
     kfull = np.zeros((4, 2 * mo + 3))
     for lval in range(4):
         for m in range(-mo - 1, mo + 2):
@@ -728,6 +742,8 @@ def _truncation_error(prob, levels, st, m: _Measure) -> float:
 def _targets(prob, levels, st, m: _Measure, numerics) -> tuple[float, float]:
     """Residual and load-error targets: the user's tolerance, or discretization accuracy.
 
+    The truncation error is estimated from the current iterate, whose own rough error inflates
+    the estimate; RESIDUAL_CEILING (1e-3 p_H) keeps a rough iterate from passing.
     At discretization accuracy the load target is 1e-3: a relative load error e moves the
     film by about 0.07 e and the pressure by e/3 (h ~ F^-0.07, p_H ~ F^1/3), far below the
     grid's discretization error of the film (~1% at 129^2).
@@ -736,7 +752,8 @@ def _targets(prob, levels, st, m: _Measure, numerics) -> tuple[float, float]:
         return numerics.tolerance, numerics.tolerance
     if len(levels) < 2:
         return LOAD_TOLERANCE, LOAD_TOLERANCE
-    return DISCRETIZATION_FRACTION * _truncation_error(prob, levels, st, m), LOAD_TOLERANCE
+    tau = _truncation_error(prob, levels, st, m)
+    return min(DISCRETIZATION_FRACTION * tau, RESIDUAL_CEILING), LOAD_TOLERANCE
 
 
 def _fine_iterations(prob, levels, st, numerics):

@@ -8,7 +8,9 @@ contacts, grid convergence of the central film.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from facegear_cli.ehl import EhlNumerics, Lubricant, hertz_scaling, solve_contact
@@ -113,11 +115,11 @@ def test_nijenbanning_circular(M, L, grid):
 )
 def test_hamrock_dowson_elliptical(ratio, load_factor):
     # Hamrock & Dowson (1977) regression of numerical solutions; tolerance 20% (issue 5).
-    # Table 1 geometry R_x = 15 mm (R_y/R_x = 10 is the gear's), nominal load 9000 N, 6 m/s,
+    # R_x = 15 mm, R_y/R_x = 5-10 (moderate ellipticity; the gear's own is tested below),
+    # nominal load 9000 N, 6 m/s,
     # Table 1 lubricant with Roelands viscosity and Dowson-Higginson density, Newtonian.
     lub = Lubricant(0.04, 2.2e-8, rheology="newtonian")
     con = table1_contact(load=9000.0 * load_factor)
-    from dataclasses import replace
 
     con = replace(con, radius_y=con.radius_x * ratio)
     sol = solve_contact(con, lub, EhlNumerics(grid=257, domain=(-2.5, 1.5, 2.0), max_cycles=60))
@@ -137,3 +139,38 @@ def test_grid_convergence_central_film():
     ]
     assert abs(hc[2] - hc[1]) < 0.02 * hc[2]
     assert abs(hc[2] - hc[1]) < 0.5 * abs(hc[1] - hc[0])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "ratio,load_factor",
+    [(160.0, 0.2), (160.0, 1.0), (270.0, 1.0), (430.0, 1.0), (430.0, 1.5)],
+)
+def test_hamrock_dowson_gear_ellipticity(ratio, load_factor):
+    # The Table 1 gear's own contacts: the TCA gives R_a = 10-24 mm and R_b = 3.9-4.3 m, so
+    # R_y/R_x = 160-430 (ellipse b/a = 24-42). Hamrock & Dowson (1977), tolerance 20% (issue 5);
+    # measured on 129^2: central 0.94-1.02, minimum 1.03-1.12 of the regression. (Lightly
+    # loaded, 0.2x, contacts beyond R_y/R_x = 270 stall at a residual of ~7e-4 on 129^2 and
+    # are reported unconverged; their film is still within 6% of the regression.)
+    lub = Lubricant(0.04, 2.2e-8, rheology="newtonian")
+    con = replace(table1_contact(load=9000.0 * load_factor), radius_y=0.015 * ratio)
+    sol = solve_contact(con, lub, EhlNumerics(grid=129))
+    assert sol.converged, sol.message
+    hc, hm = hamrock_dowson(con.load, con.radius_x, con.radius_y, 6.0, lub)
+    assert sol.central_film_thickness == pytest.approx(hc, rel=0.20)
+    assert sol.minimum_film_thickness == pytest.approx(hm, rel=0.20)
+
+
+def test_long_ellipse_film_is_smooth_along_the_contact():
+    # R_y/R_x = 270: grid cells are 32x longer across the x lines than along them. The line
+    # systems then carry the elastic coupling over a band of ~aspect/2 nodes; with a fixed
+    # band of 2 the film oscillated from line to line by ~100% (invariant: the film along the
+    # major axis is smooth, as the pressure varies there on the scale of b)
+    lub = Lubricant(0.04, 2.2e-8, rheology="newtonian")
+    con = replace(table1_contact(load=9000.0), radius_y=0.015 * 270.0)
+    sol = solve_contact(con, lub, EhlNumerics(grid=65))
+    assert sol.converged, sol.message
+    i0 = int(np.argmin(np.abs(sol.x)))
+    core = np.abs(sol.y) < 0.5 * sol.hertz_semi_axes[1]
+    film = sol.film[core, i0]
+    assert np.abs(np.diff(film, 2)).max() < 0.05 * film.mean()
