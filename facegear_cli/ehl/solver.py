@@ -9,8 +9,9 @@ Algorithm (Venner & Lubrecht 2000):
   then each solution is interpolated to the next finer grid and improved there;
 * on every grid, x-line relaxation with the Gauss-Seidel/Jacobi-distributive switch
   (``_kernels.relax_lines``; the line systems carry the elastic self-coupling over a band that
-  widens with the cell aspect ratio, ``_band``, which the long gear ellipses need), cavitation by projection P >= 0, film thickness recomputed after
-  every sweep by DC-FFT (``deformation.py``), H0 updated with a damped load-balance step;
+  widens with the cell aspect ratio, ``_band``, which the long gear ellipses need), cavitation
+  by projection P >= 0, film thickness recomputed after every sweep by DC-FFT
+  (``deformation.py``), H0 updated with a damped load-balance step;
 * FAS coarse-grid correction (V-cycles of the same relaxation; fine residual zeroed at
   cavitated nodes, load balance carried in FAS form, correction applied where P > 0); a cycle
   that does not reduce the residual by CYCLE_GAIN drops the coarsest level (under-resolved
