@@ -27,6 +27,16 @@ Table 1 temperatures by < 0.1% at 65^2 and 129^2, so the monotone scheme is the 
 fluid and solids enter the domain at the ambient temperature. Each node column is one
 tridiagonal system; the sweeps march in the entrainment direction (``_kernels.temperature_sweep``).
 
+Grid convergence: on a fixed pressure and film (the converged 65^2 thermal solution of the
+Table 1 contact of ``scripts/bench_ehl.py``, 9000 N, u = 6.3 / 5.7 m/s, interpolated by cubic
+splines onto the finer grids) the energy equations change the maximum
+temperature rise by 0.09% from 65^2 to 129^2 and 0.03% from 129^2 to 257^2, so the grid
+change of the coupled solution (15% and 3.4-3.5%) is that of the film thickness the Reynolds
+solver delivers (central film +62% and +11%): the maximum is mid-film, where the rise above
+the surfaces grows with h (Eyring-limited stress, shear heat per area ~ tau du, conduction
+over h/2): the 129^2 temperatures recomputed at the 129^2 pressure on the 129^2 film scaled
+by 1.1 (its change to 257^2) reproduce the 257^2 maximum (100.3 K against 100.5 K).
+
 Coupling: the pressure is solved by the isothermal solver with a :class:`ThermalFilm` that
 evaluates Roelands viscosity and Dowson-Higginson density (Eq. 18-19) per layer at the layer
 temperature and hands the Yang-Wen coefficients from the through-film integrals to the Reynolds
@@ -67,6 +77,7 @@ OMEGA_MIN = 0.2  # smallest outer relaxation factor
 BACKTRACKS = 4  # halvings of a temperature step the pressure solve cannot follow
 FINAL_FACTOR = 10.0  # full pressure solves once the change is below this x the tolerance
 RELAX = 0.6  # under-relaxation of the temperature updates (heating <-> viscosity feedback)
+ACCEPT_FACTOR = 30.0  # a pressure iterate above 30 pressure tolerances (and 10x the last) failed
 
 
 class ThermalFilm(IsothermalFilm):
@@ -81,11 +92,16 @@ class ThermalFilm(IsothermalFilm):
     temperature : numpy.ndarray
         Film-layer temperatures (film_layers, ny, nx) on the finest grid in the solver frame
         [K]; coarser grids take every k-th node.
+    shear : dict, optional
+        Surface-1 Eyring stresses per grid shape, (2, ny, nx) [Pa], that start the per-node
+        stress solves; updated in place (shared by the films of one thermal solution).
     """
 
-    def __init__(self, lubricant, velocity_1, velocity_2, film_layers, temperature):
+    def __init__(self, lubricant, velocity_1, velocity_2, film_layers, temperature, shear=None):
         super().__init__(lubricant, velocity_1, velocity_2, film_layers)
         self.temperature = np.ascontiguousarray(temperature, dtype=np.float64)
+        if shear is not None:
+            self._shear = shear  # Eyring surface-stress guesses shared across pressure solves
 
     def _temperature_on(self, shape):
         nf = self.temperature.shape[1]
@@ -255,14 +271,18 @@ class _Energy:
         return float(np.max(np.abs(self.T - start)))
 
 
-def _acceptable(trial: ContactSolution, previous: ContactSolution) -> bool:
-    """A pressure iterate the coupling may continue from: finite, open film, no blow-up."""
+def _acceptable(trial: ContactSolution, previous: ContactSolution, tolerance: float) -> bool:
+    """A pressure iterate the coupling may continue from: finite, open film, no blow-up.
+
+    No blow-up: the residual (the solver's convergence measure, compared with its pressure
+    ``tolerance``) at most 10 times that of the previous iterate or ACCEPT_FACTOR tolerances.
+    """
     return bool(
         np.isfinite(trial.pressure).all()
         and np.isfinite(trial.film).all()
         and trial.film.min() > 0.0
         and np.isfinite(trial.residual)
-        and trial.residual < max(10.0 * previous.residual, 1e-2)
+        and trial.residual < max(10.0 * previous.residual, ACCEPT_FACTOR * tolerance)
     )
 
 
@@ -288,8 +308,15 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
     energy = _Energy(contact, lubricant, numerics, x, y, hertz.a, hertz.b, column)
     t0 = lubricant.ambient_temperature
 
+    # the per-node Newton solves for the Eyring surface stress start from the stresses of the
+    # previous pressure solve (or of the neighbouring solution), not from scratch
+    shear = {}
+    if initial is not None and isinstance(initial.state, dict):
+        if initial.state.get("mirror") == energy.rev:  # stresses in the same solver frame
+            shear.update(initial.state.get("thermal_shear", {}))
+
     def factory(lub, v1, v2, layers):
-        return ThermalFilm(lub, v1, v2, layers, _mirror(energy.film, contact))
+        return ThermalFilm(lub, v1, v2, layers, _mirror(energy.film, contact), shear)
 
     # while the temperature still changes, each outer iteration makes only a few multigrid
     # cycles (a fixed-point iteration on pressure and temperature together); once the
@@ -303,12 +330,16 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
     change = math.inf
     it = 0
     tol = numerics.thermal_tolerance
+    p_tol = numerics.tolerance if numerics.tolerance is not None else 1e-4
     omega = 1.0
     previous_step = None
     for it in range(1, numerics.max_thermal_iterations + 1):
         before = energy.T.copy()
         change = energy.solve(sol.pressure, sol.film, tol=0.3 * tol)
         if not np.isfinite(change):
+            # the heating overflowed (runaway temperature at a thin film): keep the last
+            # finite temperature field and report the coupling as not converged
+            energy.T = before
             break
         step = energy.T - before
         if previous_step is not None:
@@ -328,14 +359,14 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
         trial = solve_frame(contact, lubricant, stage, sol, t_start, factory)
         work += trial.work_units
         for _back in range(BACKTRACKS):
-            if _acceptable(trial, sol):
+            if _acceptable(trial, sol, p_tol):
                 break
             # the pressure solve could not follow the temperature step (strong heating on a
             # cold start): take half the step and solve again from the previous pressure
             energy.T = before + 0.5 * (energy.T - before)
             trial = solve_frame(contact, lubricant, partial, sol, t_start, factory)
             work += trial.work_units
-        if not _acceptable(trial, sol):
+        if not _acceptable(trial, sol, p_tol):
             energy.T = before
             break
         sol = trial
@@ -358,6 +389,7 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
         )
     state = dict(sol.state)
     state["temperature_column"] = energy.T.copy()
+    state["thermal_shear"] = {k: v.copy() for k, v in shear.items()}
     return replace(
         sol,
         converged=bool(converged and sol.converged),

@@ -17,6 +17,7 @@ import pytest
 from scipy.integrate import quad
 
 from facegear_cli.ehl import EhlNumerics, Solid, solve_contact
+from facegear_cli.ehl.solver import THERMAL_PRESSURE_TOLERANCE
 from facegear_cli.ehl.thermal import energy_balance, thermal_profile_deformation
 
 from .conftest import STEEL, table1_contact, table1_lubricant
@@ -63,10 +64,13 @@ def test_energy_balance_oblique_entrainment():
 
 def test_thermal_off_and_infinite_conductivity_recover_isothermal():
     # conductivities x 1e6 in film and solids: the heat leaves at no temperature rise, so the
-    # thermal solution equals the isothermal one (film and friction to 0.5%)
+    # thermal solution equals the isothermal one (film and friction to 0.5%); the isothermal
+    # reference is solved to the pressure tolerance of the thermal coupling (the default
+    # discretization-accuracy target leaves an algebraic error of that order)
     lub = table1_lubricant("eyring")
     con = table1_contact(load=LOAD, slide_roll=0.5)
-    iso = solve_contact(con, lub, replace(NUM33, thermal=False))
+    tight = replace(NUM33, thermal=False, tolerance=THERMAL_PRESSURE_TOLERANCE)
+    iso = solve_contact(con, lub, tight)
     big = Solid(STEEL.youngs_modulus, STEEL.poisson_ratio, 7850.0, 470.0, 46.0e6)
     cold = solve_contact(
         replace(con, body_1=big, body_2=big),
@@ -160,6 +164,11 @@ def test_film_thinner_than_isothermal_and_reduction_grows_with_sliding(sliding):
     ]
     assert all(r < 0.97 for r in ratios)
     assert ratios[2] < ratios[1] < ratios[0] + 0.005
+    # the minimum film (outlet constriction, where the sliding heat is) thins monotonically;
+    # at small slide-to-roll ratio the central film need not: the hot Hertz zone raises it
+    # (temperature-viscosity wedge) while the inlet heating grows only ~SRR^2
+    minima = [th.film.min() / iso.film.min() for _c, iso, th in cases.values()]
+    assert minima[2] < minima[1] < minima[0] < 0.97
 
 
 def xu_kahraman(srr, ph, entrainment_sum, eta0, radius, roughness=0.0):
@@ -196,10 +205,11 @@ def xu_kahraman(srr, ph, entrainment_sum, eta0, radius, roughness=0.0):
 
 @pytest.fixture(scope="module")
 def traction():
-    """Thermal friction of the Table 1 contact (9000 N, p_H = 2.5 GPa, 6 m/s) on 65^2."""
+    """Thermal friction of the Table 1 contact (9000 N, p_H = 2.5 GPa, 6 m/s) on 65^2; at
+    slide-to-roll 1.0 the rise is ~260 K and the coupling must still converge (issue 6)."""
     lub = table1_lubricant("eyring")
     mus = {}
-    for s in (0.0, 0.003, 0.03, 0.3, 0.6):
+    for s in (0.0, 0.003, 0.03, 0.3, 0.6, 1.0):
         th = solve_contact(table1_contact(load=9000.0, slide_roll=s), lub, NUM65)
         assert th.converged, th.message
         mus[s] = th.friction_coefficient
@@ -216,8 +226,8 @@ def test_traction_curve_rises_peaks_falls(traction):
     assert mus[0.0] < 0.005
     peak = max(mus, key=mus.get)
     assert 0.0 < peak < 0.3
-    assert mus[0.6] < mus[0.3] < mus[0.03]
-    for s in (0.003, 0.03, 0.3, 0.6):
+    assert mus[1.0] < mus[0.6] < mus[0.3] < mus[0.03]
+    for s in (0.003, 0.03, 0.3, 0.6, 1.0):
         assert 0.01 < mus[s] < 0.085
 
 
@@ -227,7 +237,8 @@ def test_traction_against_xu_kahraman(traction):
     # Xu & Kahraman (2007) regression (smooth surfaces, V_e = u1 + u2 = 12 m/s, R = R_x) within
     # a factor 1.5 (issue 6) at SR 0.3 and 0.6. Known gap: we get 0.034 / 0.024 against 0.018 /
     # 0.0135; the regression was fitted to a different oil (and nu0 = 40 cP may lie outside its
-    # range), our Eyring tau0 = 1e7 Pa and Roelands law set the level.
+    # range), our Eyring tau0 = 1e7 Pa and Roelands law set the level. Part of the gap is the
+    # 65^2 grid: on 129^2 SR 0.3 gives 0.028 (1.55x).
     lub, mus = traction
     for s in (0.3, 0.6):
         ref = xu_kahraman(s, 2.478e9, 12.0, lub.viscosity, 0.015)
