@@ -1,11 +1,13 @@
-# One lubricated contact of the Table 1 drive near the pitch point at 3000 rpm and 400 N m
-# (facegear ehl configs/contact.yaml). x is the entrainment (rolling) direction.
+# One lubricated contact of the Table 1 drive at 3000 rpm and 400 N m, a little off the pitch
+# point (facegear ehl configs/contact.yaml). Radii and velocities are the TCA's at that contact
+# (facegear tca configs/paper_table1.yaml, point 135 of 200): x along the minor axis of the
+# contact ellipse (R_a), y along its major axis (R_b); the entrainment runs 15 degrees off x.
 contact:
-  load_n: 9000.0              # about the static mesh force T / r_b = 400 / 0.0417 m
-  radius_x_mm: 15.0           # equivalent radius across the profile (Eq. 9)
-  radius_y_mm: 150.0          # equivalent radius along the face width
-  velocity_1_m_s: [6.5, 0.0]  # pinion surface
-  velocity_2_m_s: [5.7, 0.0]  # face-gear surface (slide-to-roll 0.13)
+  load_n: 9000.0                    # about the static mesh force T / r_b = 400 / 0.0417 m
+  radius_x_mm: 20.22                # equivalent radius R_a across the contact line (Eq. 9)
+  radius_y_mm: 4089.0               # equivalent radius R_b along the contact line
+  velocity_1_m_s: [6.644, -1.828]   # pinion surface
+  velocity_2_m_s: [5.838, -1.803]   # face-gear surface (slide-to-roll 0.13 along x)
 body_1:                       # pinion, Table 1 steel
   youngs_modulus_pa: 2.1e11
   poisson_ratio: 0.3
