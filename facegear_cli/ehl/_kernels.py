@@ -247,6 +247,9 @@ def relax_lines(
                 P[j, i] = v if v > 0.0 else 0.0
 
 
+EYRING_LINEAR = 1e-3  # tau_e/tau0 below which the Ree-Eyring law is Newtonian to 2e-7
+
+
 @njit(error_model="numpy")
 def _g_of(eta, s, tau0):
     """Return 1/eta* and (d(1/eta*)/dtau_e)/tau_e of the Ree-Eyring law at s = tau_e/tau0."""
@@ -344,6 +347,49 @@ def _eyring_node(eta, rho, hh, px, py, u1, v1, du, dv, tau0, newtonian, w, g, cu
 
 
 @njit(error_model="numpy")
+def eyring_flux_slope(eta, hh, px, py, tx, ty, tau0, w, cum):
+    """Return d q_x / d(dp/dx) of a Ree-Eyring film node at its solved surface stress [m^3 s].
+
+    q_x = int rho u dz = irho u1 + int (tx + z px) g cum dz (``cum`` the density integrated
+    from z to h, as left by :func:`_eyring_node`), with g = 1/eta*(tau_e); the surface stress
+    moves with dp/dx so that the velocity constraint int tau g dz = u2 - u1 keeps holding:
+    J (dtx, dty) = -d/dpx int tau g dz (implicit function theorem, J the Newton Jacobian).
+    Replaces a finite difference that solved the node a second time.
+    """
+    nz = eta.shape[0]
+    dz = hh / (nz - 1)
+    wz = dz / 3.0
+    jxx = 0.0
+    jxy = 0.0
+    jyy = 0.0
+    bx = 0.0
+    by = 0.0
+    sxx = 0.0
+    sxy = 0.0
+    sz = 0.0
+    for k in range(nz):
+        z = k * dz
+        sx = tx + z * px
+        sy = ty + z * py
+        gk, dk = _g_of(eta[k], math.sqrt(sx * sx + sy * sy) / tau0, tau0)
+        wk = w[k] * wz
+        axx = gk + dk * sx * sx  # d(sx g)/d sx
+        axy = dk * sx * sy  # d(sx g)/d sy = d(sy g)/d sx
+        jxx += wk * axx
+        jxy += wk * axy
+        jyy += wk * (gk + dk * sy * sy)
+        bx += wk * axx * z
+        by += wk * axy * z
+        sxx += wk * axx * cum[k]
+        sxy += wk * axy * cum[k]
+        sz += wk * axx * z * cum[k]
+    det = jxx * jyy - jxy * jxy
+    dtx = -(jyy * bx - jxy * by) / det
+    dty = -(jxx * by - jxy * bx) / det
+    return sxx * dtx + sxy * dty + sz
+
+
+@njit(error_model="numpy")
 def eyring_coefficients(eta, rho, h, gx, gy, u1, v1, u2, v2, tau0, tau, rho_eta, qx, qy, tangent):
     """Yang-Wen equivalent coefficients of a Ree-Eyring film, node by node.
 
@@ -353,7 +399,7 @@ def eyring_coefficients(eta, rho, h, gx, gy, u1, v1, u2, v2, tau0, tau, rho_eta,
 
     With ``tangent`` true the flux q = q* h - (rho/eta)_e h^3/12 grad p is kept exactly but split
     with a larger Poiseuille coefficient: the geometric mean of the secant (rho/eta)_e and the
-    tangent -12/h^3 dq_x/d(dp/dx) (finite difference). The Reynolds equation is unchanged; its
+    tangent -12/h^3 dq_x/d(dp/dx) (``eyring_flux_slope``). The Reynolds equation is unchanged; its
     linearization (used by the relaxation) then carries part of the shear-thinning pressure
     flow (the full tangent over-corrects at the outlet of sliding contacts, the secant alone
     lets lightly loaded sliding contacts diverge).
@@ -396,21 +442,29 @@ def eyring_coefficients(eta, rho, h, gx, gy, u1, v1, u2, v2, tau0, tau, rho_eta,
                     cy = tau0 * math.asinh(cy / tau0)
                 tx = cx - 0.5 * hh * px
                 ty = cy - 0.5 * hh * py
-            re, ax, ay, tx, ty = _eyring_node(
-                ecol, rcol, hh, px, py, u1, v1, du, dv, tau0, newtonian, w, g, cum, tx, ty
-            )
+            linear = newtonian
+            s_start = (math.hypot(tx, ty) + hh * math.hypot(px, py)) / tau0
+            if newtonian or s_start < 10.0 * EYRING_LINEAR:
+                # a node whose shear stays far below tau0 is Newtonian to O(s^2/6): solve it
+                # directly, then check the stresses it gives (else the Eyring Newton solve)
+                re, ax, ay, nx_, ny_ = _eyring_node(
+                    ecol, rcol, hh, px, py, u1, v1, du, dv, tau0, True, w, g, cum, tx, ty
+                )
+                smax = (math.hypot(nx_, ny_) + hh * math.hypot(px, py)) / tau0
+                if newtonian or smax < EYRING_LINEAR:
+                    linear = True
+                    tx, ty = nx_, ny_
+            if not linear:
+                re, ax, ay, tx, ty = _eyring_node(
+                    ecol, rcol, hh, px, py, u1, v1, du, dv, tau0, False, w, g, cum, tx, ty
+                )
             tau[0, j, i] = tx
             tau[1, j, i] = ty
-            if tangent and not newtonian:
+            if tangent and not linear:
                 h3 = hh * hh * hh / 12.0
                 fx = ax * hh - re * h3 * px
                 fy = ay * hh - re * h3 * py
-                dp = 1e-4 * tau0 / hh
-                re2, bx, _by, _t1, _t2 = _eyring_node(
-                    ecol, rcol, hh, px + dp, py, u1, v1, du, dv, tau0, newtonian, w, g, cum, tx, ty
-                )
-                fx2 = bx * hh - re2 * h3 * (px + dp)
-                et = -(fx2 - fx) / (dp * h3)
+                et = -eyring_flux_slope(ecol, hh, px, py, tx, ty, tau0, w, cum) / h3
                 if et > re and math.isfinite(et):
                     re = math.sqrt(re * et)
                     ax = (fx + re * h3 * px) / hh

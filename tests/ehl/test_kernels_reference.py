@@ -68,6 +68,7 @@ def _layers(value, nz, shape=(1, 1)):
         (1.0e3, 1.0e12, 0.0, (6.3, 0.0), (5.7, 0.0)),  # high-pressure zone, sliding
         (0.5, 3.0e11, -1.0e11, (2.0, 1.0), (4.0, -0.5)),  # inlet-like, both directions
         (1.0e6, -2.0e12, 5.0e11, (6.0, 0.0), (6.0, 0.0)),  # pure rolling, Poiseuille only
+        (1.0e-3, 1.0e9, 0.0, (2.0, 0.0), (4.0, 0.0)),  # tau_e/tau0 < 1e-3: Newtonian shortcut
     ],
 )
 def test_eyring_coefficients_match_reference(eta, gx, gy, v1, v2):
@@ -88,6 +89,39 @@ def test_eyring_coefficients_match_reference(eta, gx, gy, v1, v2):
     assert out[1][0, 0] == pytest.approx(ref[1], rel=1e-3, abs=1e-6 * rho)
     assert out[2][0, 0] == pytest.approx(ref[2], rel=1e-3, abs=1e-6 * rho)
     np.testing.assert_allclose(out[3][:, 0, 0], ref[3], rtol=1e-3, atol=1e-3 * tau0)
+
+
+@pytest.mark.parametrize(
+    "eta,gx,gy,v1,v2",
+    [
+        (1.0e3, 1.0e12, 0.0, (6.3, 0.0), (5.7, 0.0)),
+        (0.5, 3.0e11, -1.0e11, (2.0, 1.0), (4.0, -0.5)),
+        (1.0e6, -2.0e12, 5.0e11, (6.6, -1.8), (5.8, -1.8)),
+    ],
+)
+def test_eyring_flux_slope_matches_central_difference(eta, gx, gy, v1, v2):
+    # d q_x / d(dp/dx) of one node (implicit-function-theorem derivative) against a central
+    # difference of the flux of nodes solved anew at dp/dx +- dp; layers with a viscosity
+    # varying across the film (as in the thermal film); tolerance 1e-5 relative
+    nz, h, tau0 = 11, 5.0e-7, 1.0e7
+    ecol = eta * np.linspace(1.0, 0.4, nz)
+    rcol = np.full(nz, 870.0)
+    w = np.array([1.0] + [4.0 if k % 2 else 2.0 for k in range(1, nz - 1)] + [1.0])
+    du, dv = v2[0] - v1[0], v2[1] - v1[1]
+
+    def flux(px):
+        g, cum = np.empty(nz), np.empty(nz)
+        re, ax, _ay, tx, ty = _kernels._eyring_node(
+            ecol, rcol, h, px, gy, v1[0], v1[1], du, dv, tau0, False, w, g, cum, 0.0, 0.0
+        )
+        return ax * h - re * h**3 / 12.0 * px, tx, ty, cum
+
+    q0, tx, ty, cum = flux(gx)
+    slope = _kernels.eyring_flux_slope(ecol, h, gx, gy, tx, ty, tau0, w, cum)
+    dp = 1e-4 * max(abs(gx), tau0 / h)
+    reference = (flux(gx + dp)[0] - flux(gx - dp)[0]) / (2.0 * dp)
+    assert slope == pytest.approx(reference, rel=1e-5)
+    assert slope < 0.0  # pressure flow runs down the gradient
 
 
 def test_eyring_kernel_newtonian_limit_is_exact():
