@@ -40,6 +40,13 @@ def table1_contact(load=9000.0, speed=6.0, slide_roll=0.0, angle_deg=0.0):
     return Contact(load, 0.015, 0.150, (u1 * c, u1 * s), (u2 * c, u2 * s), STEEL, STEEL)
 
 
+def table1_gear_contact(load=9000.0, velocity_1=(6.644, -1.828), velocity_2=(5.838, -1.803)):
+    """The Table 1 gear's own contact from the TCA (configs/contact.yaml): R_a = 20.22 mm,
+    R_b = 4089 mm (point 135 of 200 at 3000 rpm, slide-to-roll 0.13), steel; velocities in the
+    frame of the ellipse axes [m/s]."""
+    return Contact(load, 0.02022, 4.089, velocity_1, velocity_2, STEEL, STEEL)
+
+
 def table1_lubricant(rheology="eyring"):
     """Table 1 lubricant: eta0 = 0.04 Pa s, alpha = 2.2e-8 1/Pa, tau0 = 1e7 Pa, T0 = 40 C."""
     return Lubricant(

@@ -3,8 +3,9 @@ EHL solver (issue 6; paper Eq. 21-22 and 25).
 
 Energy balance, isothermal limits (thermal off, conductivities -> infinity, slow rolling),
 the Murch-Wilson inlet-heating film reduction, the Blok/Jaeger flash temperature, the film
-reduction with sliding, the traction curve against the Xu-Kahraman regression and the thermal
-tooth deformation of Eq. 25.
+reduction with sliding, the traction curve against the Xu-Kahraman regression (on the gear's own
+TCA contact, and as a strict xfail on the synthetic 2.5 GPa contact), grid convergence of the
+maximum temperature and the thermal tooth deformation of Eq. 25.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from facegear_cli.ehl import EhlNumerics, Solid, solve_contact
 from facegear_cli.ehl.solver import THERMAL_PRESSURE_TOLERANCE
 from facegear_cli.ehl.thermal import energy_balance, thermal_profile_deformation
 
-from .conftest import STEEL, table1_contact, table1_lubricant
+from .conftest import STEEL, table1_contact, table1_gear_contact, table1_lubricant
 
 NUM33 = EhlNumerics(grid=33, thermal=True)
 NUM65 = EhlNumerics(grid=65, thermal=True)
@@ -232,7 +233,29 @@ def test_traction_curve_rises_peaks_falls(traction):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="thermal friction 1.8-1.9x the Xu-Kahraman regression")
+@pytest.mark.parametrize("srr", [0.3, 0.6])
+def test_traction_against_xu_kahraman_on_the_gear_contact(srr):
+    # The Table 1 gear's own contact (TCA: R_a = 20.2 mm, R_b = 4.09 m, p_H = 1.09 GPa at
+    # 9000 N), entrainment 6.24 m/s along x: within a factor 1.5 of the Xu & Kahraman (2007)
+    # regression (issue 6; V_e = u1 + u2, R = R_x). Measured: 1.33x / 1.08x on 65^2 and
+    # 1.29x / 1.03x on 129^2 at slide-to-roll 0.3 / 0.6.
+    lub = table1_lubricant("eyring")
+    um = 6.24
+    con = table1_gear_contact(
+        velocity_1=(um * (1.0 + 0.5 * srr), 0.0), velocity_2=(um * (1.0 - 0.5 * srr), 0.0)
+    )
+    th = solve_contact(con, lub, NUM65)
+    assert th.converged, th.message
+    ref = xu_kahraman(srr, th.hertz_pressure, 2.0 * um, lub.viscosity, con.radius_x)
+    assert ref / 1.5 < th.friction_coefficient < 1.5 * ref
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="synthetic 15/150 mm contact at p_H = 2.5 GPa: thermal friction 1.8-1.9x the "
+    "Xu-Kahraman regression on 65^2 (1.55x on 129^2)",
+)
 def test_traction_against_xu_kahraman(traction):
     # Xu & Kahraman (2007) regression (smooth surfaces, V_e = u1 + u2 = 12 m/s, R = R_x) within
     # a factor 1.5 (issue 6) at SR 0.3 and 0.6. Known gap: we get 0.034 / 0.024 against 0.018 /
@@ -243,6 +266,20 @@ def test_traction_against_xu_kahraman(traction):
     for s in (0.3, 0.6):
         ref = xu_kahraman(s, 2.478e9, 12.0, lub.viscosity, 0.015)
         assert ref / 1.5 < mus[s] < 1.5 * ref, (s, mus[s], ref)
+
+
+@pytest.mark.slow
+def test_maximum_temperature_grid_convergence_on_the_gear_contact():
+    # issue 6: the maximum temperature rise changes by < 3% on refinement. Gear contact of
+    # the TCA, 9000 N, slide-to-roll 0.13: measured 1.6% from 65^2 to 129^2 and 0.36% from
+    # 129^2 to 257^2 (scripts/bench_ehl.py; 257^2 takes ~1 min, so only 65 -> 129 here)
+    lub = table1_lubricant("eyring")
+    rises = [
+        solve_contact(table1_gear_contact(), lub, replace(NUM65, grid=n)).max_temperature_rise
+        for n in (65, 129)
+    ]
+    assert rises[0] > 10.0  # a real flash temperature, not the isothermal limit
+    assert abs(rises[1] - rises[0]) < 0.03 * rises[1]
 
 
 def test_reversed_entrainment_mirrors_temperature(sliding):
