@@ -1,9 +1,12 @@
 """Benchmark of the isothermal EHL solver (DESIGN.md section 6); prints one JSON line.
 
-Figures: isothermal 129^2 solve time and work units (Table 1 gear contact, Eyring and
-Newtonian), time per deformation evaluation at 65^2..513^2 (DC-FFT, O(N log N)), warm start
-from a neighbouring load against a cold start; thermal Eyring (film and solid layers) at 65^2
-and 129^2, thermal warm start from a neighbouring load, grid (65^2 -> 129^2 -> 257^2) and layer
+Contacts: "gear" is the synthetic 15 mm / 150 mm contact at p_H = 2.5 GPa used since issue 5,
+"tca" the Table 1 gear's own contact from the TCA (R_b/R_a = 200, configs/contact.yaml).
+Figures: isothermal 129^2 solve time and work units (both contacts, Eyring and Newtonian), the
+algebraic error of the default stop against the 129^2 -> 257^2 grid change, time per
+deformation evaluation at 65^2..513^2 (DC-FFT, O(N log N)), warm start
+from a neighbouring load against a cold start; thermal Eyring (film and solid layers, "tca"
+contact) at 65^2, 129^2 and 257^2, thermal warm start from a neighbouring load, grid (65^2 -> 129^2 -> 257^2) and layer
 (11 -> 21 film layers, 15 -> 25 solid layers) convergence of the maximum temperature rise;
 peak memory, platform. ``--isothermal`` skips the thermal figures.
 """
@@ -39,6 +42,9 @@ def main() -> None:
     lub_e = Lubricant(0.04, 2.2e-8, rheology="eyring")
     moderate = Contact(3000.0, 0.015, 0.06, (6.0, 0.0), (5.0, 0.0), steel, steel)
     gear = Contact(9000.0, 0.015, 0.15, (6.3, 0.0), (5.7, 0.0), steel, steel)
+    # the Table 1 gear's own contact as the TCA gives it (configs/contact.yaml): R_a = 20.2 mm,
+    # R_b = 4.09 m, entrainment 15 degrees off the minor axis, slide-to-roll 0.13
+    tca = Contact(9000.0, 0.02022, 4.089, (6.644, -1.828), (5.838, -1.803), steel, steel)
     num = EhlNumerics(grid=129, domain=(-2.5, 1.5, 2.0))
     solve_contact(moderate, lub_n, EhlNumerics(grid=33))  # compile / warm caches
     solve_contact(moderate, lub_e, EhlNumerics(grid=33))
@@ -47,6 +53,8 @@ def main() -> None:
         ("moderate_newtonian", moderate, lub_n),
         ("gear_newtonian", gear, lub_n),
         ("gear_eyring", gear, lub_e),
+        ("tca_newtonian", tca, lub_n),
+        ("tca_eyring", tca, lub_e),
     ):
         t, sol = _best(lambda c=con, lb=lub: solve_contact(c, lb, num), repeat=2)
         out[f"{name}_129_s"] = round(t, 4)
@@ -54,8 +62,8 @@ def main() -> None:
         out[f"{name}_129_converged"] = sol.converged
         out[f"{name}_129_central_film_m"] = sol.central_film_thickness
         out[f"{name}_129_cycles"] = sol.iterations
-        if name == "gear_newtonian":
-            _discretization_accuracy(out, con, lub, sol)
+        if name.endswith("_newtonian") and name != "moderate_newtonian":
+            _discretization_accuracy(out, name.split("_")[0], con, lub, sol)
     deform = {}
     rng = np.random.default_rng(0)
     sizes = (65, 129, 257, 513)
@@ -91,7 +99,8 @@ def main() -> None:
         cold2.central_film_thickness
     )
     if "--isothermal" not in sys.argv[1:]:
-        _thermal(out, gear, lub_e, near)
+        tca_near = Contact(9450.0, 0.02022, 4.089, (6.644, -1.828), (5.838, -1.803), steel, steel)
+        _thermal(out, tca, lub_e, tca_near)
     out["peak_rss_mib"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
     out["platform"] = {
         "python": sys.version.split()[0],
@@ -103,22 +112,26 @@ def main() -> None:
     print(json.dumps(out))
 
 
-def _discretization_accuracy(out: dict, con, lub, sol) -> None:
+def _discretization_accuracy(out: dict, prefix: str, con, lub, sol) -> None:
     """Algebraic error of the default stop against a tightly converged 129^2 solution, next to
     the discretization error (change from 129^2 to 257^2) it must stay below."""
     tight = solve_contact(con, lub, EhlNumerics(grid=129, tolerance=1e-8, max_cycles=80))
     fine = solve_contact(con, lub, EhlNumerics(grid=257))
     for key, attr in (("central", "central_film_thickness"), ("minimum", "minimum_film_thickness")):
         ref = getattr(tight, attr)
-        out[f"algebraic_error_{key}_film_129"] = round(abs(getattr(sol, attr) - ref) / ref, 5)
-        out[f"grid_change_{key}_film_129_257"] = round(abs(getattr(fine, attr) - ref) / ref, 5)
-    out["algebraic_error_max_pressure_129"] = round(
+        out[f"{prefix}_algebraic_error_{key}_film_129"] = round(
+            abs(getattr(sol, attr) - ref) / ref, 5
+        )
+        out[f"{prefix}_grid_change_{key}_film_129_257"] = round(
+            abs(getattr(fine, attr) - ref) / ref, 5
+        )
+    out[f"{prefix}_algebraic_error_max_pressure_129"] = round(
         abs(sol.max_pressure - tight.max_pressure) / tight.max_pressure, 6
     )
 
 
 def _thermal(out: dict, gear, lub, near) -> None:
-    """Thermal figures on the Table 1 contact (9000 N, slide-to-roll 0.13)."""
+    """Thermal figures on the Table 1 gear contact from the TCA (9000 N, slide-to-roll 0.13)."""
     solve_contact(gear, lub, EhlNumerics(grid=33, thermal=True, max_thermal_iterations=2))
     sols = {}
     for n in (65, 129):
