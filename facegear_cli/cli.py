@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -31,6 +32,7 @@ app = typer.Typer(
 )
 
 log = logging.getLogger("facegear")
+GRID_WARNING = 0.05  # warn when the estimated discretization error of the film exceeds 5%
 
 
 class BadInput(Exception):
@@ -229,8 +231,6 @@ def tca(
     set_: SetOpt = None,
 ) -> None:
     """Unloaded tooth contact analysis: contact path, curvatures, velocities, contact ratio."""
-    import math
-
     from facegear_cli.config import load_config
     from facegear_cli.geometry import tca as contact_analysis
     from facegear_cli.io.tca_file import write_contact_path
@@ -275,6 +275,12 @@ def ehl(
     if not summary.get("converged", True):
         typer.echo(f"facegear: warning: not converged: {getattr(solution, 'message', '')}",
                    err=True)
+    error = solution.discretization_error_estimate
+    if math.isfinite(error) and error > GRID_WARNING:
+        n = solution.x.size
+        typer.echo(f"facegear: warning: the central film changed {3.0 * error:.0%} from the "
+                   f"{(n + 1) // 2}^2 to the {n}^2 grid: its discretization error may be "
+                   f"~{error:.0%}; refine with --set numerics.grid={2 * n - 1}", err=True)
 
 
 @app.command()

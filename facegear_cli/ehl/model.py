@@ -337,6 +337,17 @@ class ContactSolution:
     temperature_change: float = 0.0
     state: dict = field(default_factory=dict, repr=False, compare=False)
 
+    @property
+    def discretization_error_estimate(self) -> float:
+        """Estimated relative discretization error of the central film [-] (NaN if unknown).
+
+        Richardson's estimate for the second-order scheme, |H_h - H_2h| / (2^2 - 1), from
+        ``level_film_change`` (the change from the next coarser grid of the full-multigrid
+        start). That coarser film carries its own algebraic error, so the estimate errs high:
+        2-3x the change to the next finer grid on the Table 1 contacts. NaN after a warm start.
+        """
+        return self.level_film_change / 3.0
+
     def to_summary(self) -> dict:
         """Return the single-contact JSON keys of DESIGN.md section 5."""
         return {

@@ -70,3 +70,17 @@ def test_thermal_ehl_fields_and_figure(tmp_path, capsys):
     import matplotlib.image as mpimg
 
     assert mpimg.imread(figure).shape[0] > 1000  # three rows: pressure, film, temperature
+
+
+def test_ehl_warns_when_the_grid_does_not_resolve_the_film(capsys):
+    # the TCA's own contact is resolved by 129^2 (no warning); a compact ellipse at 2.5 GPa
+    # changes its film by ~50% from 65^2 to 129^2 and gets one warning line with the remedy
+    base = ["ehl", str(CONFIGS / "contact.yaml"), "--set", "lubricant.rheology=newtonian"]
+    assert main(base) == 0
+    assert "discretization error" not in capsys.readouterr().err
+    compact = ["--set", "contact.radius_x_mm=15", "--set", "contact.radius_y_mm=150",
+               "--set", "contact.velocity_1_m_s=[6.3, 0]",
+               "--set", "contact.velocity_2_m_s=[5.7, 0]"]
+    assert main(base + compact) == 0
+    err = capsys.readouterr().err
+    assert "discretization error" in err and "numerics.grid=257" in err
