@@ -85,6 +85,8 @@ LOAD_TOLERANCE = 1.0e-3  # relative load error target at discretization accuracy
 THERMAL_PRESSURE_TOLERANCE = 3.0e-5  # pressure correction [p_H] inside the thermal coupling
 FIRST_FRAME_CYCLES = 12  # cycles in the first frame before an oblique solve tries the other
 RESIDUAL_CEILING = 1.0e-3  # largest residual target at discretization accuracy [p_H]
+CONTINUATION_SWEEPS = 25  # coarsest-grid sweeps per step of the alpha continuation
+COARSEST_SWEEPS = 40  # coarsest-grid sweeps at the full alpha before the FMG ladder
 P_CAP = 5.0  # pressures above 5 p_H only arise in diverging iterates; cap the laws there
 
 
@@ -667,12 +669,12 @@ def _coarse_start(prob, levels, numerics):
             lub_s, full_film.velocity_1, full_film.velocity_2, full_film.film_layers
         )
         prob.lubricant = lub_s
-        _sweeps(prob, lev, st, 60, prob.g0)
-        wu += 60 * _sweep_work(prob, lev, levels[-1])
+        _sweeps(prob, lev, st, CONTINUATION_SWEEPS, prob.g0)
+        wu += CONTINUATION_SWEEPS * _sweep_work(prob, lev, levels[-1])
     prob.film = full_film
     prob.lubricant = replace(prob.lubricant, pressure_viscosity=alpha)
-    _sweeps(prob, lev, st, 100, prob.g0)
-    wu += 100 * _sweep_work(prob, lev, levels[-1])
+    _sweeps(prob, lev, st, COARSEST_SWEEPS, prob.g0)
+    wu += COARSEST_SWEEPS * _sweep_work(prob, lev, levels[-1])
     counter = [wu]
     hc_coarse = _interp_center(lev, _film(lev, st.P, st.H0))
     for li in range(1, len(levels)):
