@@ -273,6 +273,19 @@ class _LevelState:
         self.load_target = load_target
         self.dja = np.zeros((n, n))
         self.types = np.zeros((n, n))
+        self.cache = None  # (P, H0, H, eps, qx, qy) of the last convergence check
+
+
+def _film_and_coefficients(prob, level, st):
+    """Film and coefficients of the current iterate; those of the last convergence check are
+    reused while the iterate is unchanged (the check's evaluation starts the next cycle)."""
+    c = st.cache
+    st.cache = None
+    if c is not None and c[1] == st.H0 and np.array_equal(c[0], st.P):
+        return c[2], c[3], c[4], c[5]
+    H = _film(level, st.P, st.H0)
+    eps, qx, qy, _tau = _coefficients(prob, level, st.P, H)
+    return H, eps, qx, qy
 
 
 def _sweeps(
@@ -291,8 +304,7 @@ def _sweeps(
     """
     omega_h0 = OMEGA_H0 if omega_h0 is None else omega_h0
     for _ in range(nsweep):
-        H = _film(level, st.P, st.H0)
-        eps, qx, qy, _tau = _coefficients(prob, level, st.P, H)
+        H, eps, qx, qy = _film_and_coefficients(prob, level, st)
         _kernels.relax_lines(
             st.P,
             H,
@@ -712,6 +724,7 @@ def _measure(prob, fine, st) -> _Measure:
     eps, qx, qy, _tau = _coefficients(prob, fine, st.P, H)
     r = _residual(prob, fine, st.P, H, eps, qx, qy, st.rhs)
     diag = _diagonal(prob, fine, eps, qx, qy)
+    st.cache = (st.P.copy(), st.H0, H, eps, qx, qy)
     return _Measure(
         flux=_residual_norm(fine, st.P, H, r),
         correction=_correction_norm(st.P, r, diag),
