@@ -258,7 +258,8 @@ def simulate(
         dynamic_factor = separation = back = math.nan
     else:
         by_phase = force.reshape(run.recorded_periods, run.samples_per_period).mean(axis=0)
-        dynamic_factor = float(np.max(force) / static) if static != 0.0 else math.nan
+        with np.errstate(over="ignore"):  # a vanishing static force gives inf, not a warning
+            dynamic_factor = float(np.max(force) / static) if static != 0.0 else math.nan
         separation = float(np.mean(np.abs(x_mesh) < beta))
         back = float(np.mean(x_mesh < -beta))
     for array in (poincare, x_mesh, force, by_phase, y):
