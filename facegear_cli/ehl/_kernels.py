@@ -263,6 +263,29 @@ def _g_of(eta, s, tau0):
 
 
 @njit(error_model="numpy")
+def _layer_stress(eta_k, z, tx, ty, px, py, tz):
+    """Shear stress (sx, sy) = tau_1 + z grad p at height z, and _g_of at its magnitude."""
+    sx = tx + z * px
+    sy = ty + z * py
+    gk, dk = _g_of(eta_k, math.sqrt(sx * sx + sy * sy) / tz, tz)
+    return sx, sy, gk, dk
+
+
+@njit(error_model="numpy")
+def simpson_weights(nz):
+    """Composite Simpson weights 1, 4, 2, ..., 4, 1 of nz (odd) equally spaced layers."""
+    w = np.empty(nz)
+    for k in range(nz):
+        if k == 0 or k == nz - 1:
+            w[k] = 1.0
+        elif k % 2 == 1:
+            w[k] = 4.0
+        else:
+            w[k] = 2.0
+    return w
+
+
+@njit(error_model="numpy")
 def _eyring_node(eta, rho, hh, px, py, u1, v1, du, dv, tau0, newtonian, w, g, cum, tx, ty):
     """Solve one node: surface-1 stress (tx, ty) and the Yang-Wen coefficients.
 
@@ -290,11 +313,7 @@ def _eyring_node(eta, rho, hh, px, py, u1, v1, du, dv, tau0, newtonian, w, g, cu
             jxy = 0.0
             jyy = 0.0
             for k in range(nz):
-                z = k * dz
-                sx = tx + z * px
-                sy = ty + z * py
-                te = math.sqrt(sx * sx + sy * sy)
-                gk, dk = _g_of(eta[k], te / tz, tz)
+                sx, sy, gk, dk = _layer_stress(eta[k], k * dz, tx, ty, px, py, tz)
                 wk = w[k] * wz
                 rx += wk * sx * gk
                 ry += wk * sy * gk
@@ -316,14 +335,10 @@ def _eyring_node(eta, rho, hh, px, py, u1, v1, du, dv, tau0, newtonian, w, g, cu
             if smax <= 1e-11 * (abs(tx) + abs(ty)) + 1e-13 * tz:
                 break
     for k in range(nz):
-        z = k * dz
         if newtonian:
             g[k] = 1.0 / eta[k]
         else:
-            sx = tx + z * px
-            sy = ty + z * py
-            gk, _dk = _g_of(eta[k], math.sqrt(sx * sx + sy * sy) / tz, tz)
-            g[k] = gk
+            g[k] = _layer_stress(eta[k], k * dz, tx, ty, px, py, tz)[2]
     cum[nz - 1] = 0.0
     for k in range(nz - 2, -1, -1):
         cum[k] = cum[k + 1] + 0.5 * dz * (rho[k] + rho[k + 1])
@@ -369,9 +384,7 @@ def eyring_flux_slope(eta, hh, px, py, tx, ty, tau0, w, cum):
     sz = 0.0
     for k in range(nz):
         z = k * dz
-        sx = tx + z * px
-        sy = ty + z * py
-        gk, dk = _g_of(eta[k], math.sqrt(sx * sx + sy * sy) / tau0, tau0)
+        sx, sy, gk, dk = _layer_stress(eta[k], z, tx, ty, px, py, tau0)
         wk = w[k] * wz
         axx = gk + dk * sx * sx  # d(sx g)/d sx
         axy = dk * sx * sy  # d(sx g)/d sy = d(sy g)/d sx
@@ -409,14 +422,7 @@ def eyring_coefficients(eta, rho, h, gx, gy, u1, v1, u2, v2, tau0, tau, rho_eta,
     du = u2 - u1
     dv = v2 - v1
     newtonian = not (tau0 < 1e300)
-    w = np.empty(nz)
-    for k in range(nz):
-        if k == 0 or k == nz - 1:
-            w[k] = 1.0
-        elif k % 2 == 1:
-            w[k] = 4.0
-        else:
-            w[k] = 2.0
+    w = simpson_weights(nz)
     g = np.empty(nz)
     cum = np.empty(nz)
     ecol = np.empty(nz)

@@ -106,7 +106,7 @@ def test_eyring_flux_slope_matches_central_difference(eta, gx, gy, v1, v2):
     nz, h, tau0 = 11, 5.0e-7, 1.0e7
     ecol = eta * np.linspace(1.0, 0.4, nz)
     rcol = np.full(nz, 870.0)
-    w = np.array([1.0] + [4.0 if k % 2 else 2.0 for k in range(1, nz - 1)] + [1.0])
+    w = _kernels.simpson_weights(nz)
     du, dv = v2[0] - v1[0], v2[1] - v1[1]
 
     def flux(px):
