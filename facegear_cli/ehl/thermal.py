@@ -296,7 +296,8 @@ def _mirror(field, contact):
 
 
 def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, hertz):
-    """Outer pressure <-> temperature coupling (called by :func:`solver.solve_contact`)."""
+    """Outer pressure <-> temperature coupling (called by :func:`solver.solve_contact`, which
+    sets ``numerics.tolerance``, the pressure tolerance inside the coupling)."""
     iso_num = replace(numerics, thermal=False)
     x_in, x_out, y_half = numerics.domain
     n = numerics.grid
@@ -330,7 +331,6 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
     change = math.inf
     it = 0
     tol = numerics.thermal_tolerance
-    p_tol = numerics.tolerance if numerics.tolerance is not None else 1e-4
     omega = 1.0
     previous_step = None
     for it in range(1, numerics.max_thermal_iterations + 1):
@@ -359,14 +359,14 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
         trial = solve_frame(contact, lubricant, stage, sol, t_start, factory)
         work += trial.work_units
         for _back in range(BACKTRACKS):
-            if _acceptable(trial, sol, p_tol):
+            if _acceptable(trial, sol, numerics.tolerance):
                 break
             # the pressure solve could not follow the temperature step (strong heating on a
             # cold start): take half the step and solve again from the previous pressure
             energy.T = before + 0.5 * (energy.T - before)
             trial = solve_frame(contact, lubricant, partial, sol, t_start, factory)
             work += trial.work_units
-        if not _acceptable(trial, sol, p_tol):
+        if not _acceptable(trial, sol, numerics.tolerance):
             energy.T = before
             break
         sol = trial
