@@ -63,6 +63,21 @@ _SCALARS = (
 )
 
 
+_XYZ = "fixed-frame components x, y, z (face-gear axis z)"
+_AXES = "contact-ellipse axes: 0 = a (minor, rolling), 1 = b (major)"
+_PRINCIPAL = "principal curvatures: 0 = first (larger), 1 = second"
+
+
+def _scale(h5, name: str, data, units: str, description: str | None = None):
+    """Write a dimension-scale dataset with its units (and description); return it."""
+    ds = h5.create_dataset(name, data=data)
+    ds.attrs["units"] = units
+    if description is not None:
+        ds.attrs["description"] = description
+    ds.make_scale(name)
+    return ds
+
+
 def write_contact_path(path, contact_path, attrs: dict) -> None:
     """Write a :class:`~facegear_cli.geometry.tca.ContactPath` to an HDF5 file atomically.
 
@@ -88,23 +103,11 @@ def write_contact_path(path, contact_path, attrs: dict) -> None:
                 h5.attrs[key] = float(getattr(contact_path, name))
             h5.attrs["pitch_index"] = int(contact_path.pitch_index)
             h5.attrs["converged"] = bool(contact_path.converged)
-            angle = h5.create_dataset(
-                "pinion_angle_rad", data=np.asarray(contact_path.pinion_angle, np.float64)
-            )
-            angle.attrs["units"] = "rad"
-            angle.make_scale("pinion_angle_rad")
-            xyz = h5.create_dataset("xyz", data=np.arange(3, dtype=np.int64))
-            xyz.attrs["units"] = "1"
-            xyz.attrs["description"] = "fixed-frame components x, y, z (face-gear axis z)"
-            xyz.make_scale("xyz")
-            ab = h5.create_dataset("ellipse_axis", data=np.arange(2, dtype=np.int64))
-            ab.attrs["units"] = "1"
-            ab.attrs["description"] = "contact-ellipse axes: 0 = a (minor, rolling), 1 = b (major)"
-            ab.make_scale("ellipse_axis")
-            k12 = h5.create_dataset("principal", data=np.arange(2, dtype=np.int64))
-            k12.attrs["units"] = "1"
-            k12.attrs["description"] = "principal curvatures: 0 = first (larger), 1 = second"
-            k12.make_scale("principal")
+            phi = np.asarray(contact_path.pinion_angle, np.float64)
+            angle = _scale(h5, "pinion_angle_rad", phi, "rad")
+            xyz = _scale(h5, "xyz", np.arange(3, dtype=np.int64), "1", _XYZ)
+            ab = _scale(h5, "ellipse_axis", np.arange(2, dtype=np.int64), "1", _AXES)
+            k12 = _scale(h5, "principal", np.arange(2, dtype=np.int64), "1", _PRINCIPAL)
             for key, name, units in _DATASETS:
                 data = np.asarray(getattr(contact_path, name), dtype=np.float64)
                 dset = h5.create_dataset(key, data=data)
