@@ -26,7 +26,7 @@ map) from the final state over ``lyapunov_periods`` mesh periods, ``zero_one`` t
 the Poincaré ``x_mesh`` series, ``spectrum`` that of the sampled ``x_mesh`` and ``classify`` the
 decision. Points are pinion speeds of the Table 1 drive (configs/paper_table1.yaml) with a 30 um
 transmission error, where the model goes through period-1, chaos, period-2, period-4 and a torus
-(/work/notes/gear_regimes.md); ``--periods``,
+(docs/reading-results.md); ``--periods``,
 ``--transient`` and ``--lyapunov-periods`` default to the config's values there. The gear line
 also reports ``lyapunov_plain_rk4_*``: ``largest_lyapunov`` on
 :func:`facegear_cli.dynamics.lyapunov_system` (plain RK4 on the right-hand side, no event
@@ -48,12 +48,14 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numba
 import numpy as np
 
-from facegear_cli._jit import njit
-from facegear_cli.analysis import (
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from facegear_cli.analysis import (  # noqa: E402
     _kernels,
     classify,
     largest_lyapunov,
@@ -61,16 +63,8 @@ from facegear_cli.analysis import (
     stroboscopic_sections,
     zero_one_test,
 )
-from facegear_cli.analysis._validate import coerce_args
-
-
-@njit
-def duffing_rhs(t, y, p):
-    """x'' + d x' + a x + b x^3 = g cos(w t); p = [d, a, b, g, w]."""
-    out = np.empty(2)
-    out[0] = y[1]
-    out[1] = -p[0] * y[1] - p[1] * y[0] - p[2] * y[0] ** 3 + p[3] * np.cos(p[4] * t)
-    return out
+from facegear_cli.analysis._validate import coerce_args  # noqa: E402
+from tests.analysis.models import duffing  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -93,7 +87,7 @@ class System:
 SYSTEMS = {
     # Ueda x'' + 0.05 x' + x^3 = B cos t around the chaotic B = 7.5
     "ueda": System(
-        rhs=duffing_rhs,
+        rhs=duffing,
         y0=(2.5, 0.0),
         period=2 * np.pi,
         steps_per_period=100,
@@ -103,7 +97,7 @@ SYSTEMS = {
     ),
     # double-well Duffing x'' + 0.3 x' - x + x^3 = gamma cos 1.2 t: period 1, 2, 4, 5, chaos
     "duffing": System(
-        rhs=duffing_rhs,
+        rhs=duffing,
         y0=(1.0, 0.0),
         period=2 * np.pi / 1.2,
         steps_per_period=100,
@@ -258,7 +252,7 @@ GEAR_CONFIG = os.path.join(
     os.path.dirname(os.path.abspath(__file__)), "..", "configs", "paper_table1.yaml"
 )
 #: Pinion speeds [rpm] at 30 um transmission error: period-1, chaos, period-2, period-4, torus,
-#: chaos (classes as found in /work/notes/gear_regimes.md).
+#: chaos (classes as found in docs/reading-results.md).
 GEAR_SPEEDS = (3000.0, 7800.0, 8400.0, 8600.0, 8800.0, 7600.0)
 GEAR_OVERRIDES = ("dynamics.transmission_error_um=30",)
 

@@ -43,54 +43,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from facegear_cli.dynamics import (  # noqa: E402
     GearModel,
     RunSettings,
-    analytic_mesh_cycle,
-    damping_coefficient,
     lyapunov_system,
     simulate,
     static_state,
 )
-
-PINION_TEETH = 23
-ALPHA = math.radians(25.0)
-R_BP = 0.5 * 4e-3 * PINION_TEETH * math.cos(ALPHA)
-R_G = R_BP * 86 / PINION_TEETH
+from tests.dynamics.paper_gear import make_cycle, make_model, mesh_frequency  # noqa: E402
 
 
 def paper_like(**overrides) -> tuple[GearModel, object]:
-    """Paper Table 1 gear with assumed blanks, supports and damping (as tests/dynamics)."""
-    values = dict(
-        pinion_mass=1.304,
-        face_gear_mass=4.37,
-        pinion_inertia=1.38e-3,
-        face_gear_inertia=0.137,
-        pinion_base_radius=R_BP,
-        face_gear_radius=R_G,
-        line_of_action_angle=ALPHA,
-        support_stiffness=(1e9,) * 4,
-        support_damping=(damping_coefficient(0.05, 1e9, 1.304),) * 2
-        + (damping_coefficient(0.05, 1e9, 4.37),) * 2,
-        mesh_damping=damping_coefficient(0.07, 3e8, 0.696),
-        half_backlash=50e-6,
-        characteristic_length=50e-6,
-        input_torque=400.0,
-        transmission_error_amplitude=10e-6,
-    )
-    values.update(overrides)
-    cycle = analytic_mesh_cycle(
-        mean_stiffness=3e8,
-        stiffness_ratio=1.4,
-        contact_ratio=1.6,
-        friction_coefficient=0.05,
-        pinion_base_radius=R_BP,
-        face_gear_radius=R_G,
-        pressure_angle=ALPHA,
-        pinion_teeth=PINION_TEETH,
-    )
-    return GearModel(**values), cycle
-
-
-def mesh_frequency(rpm: float) -> float:
-    return rpm / 60.0 * PINION_TEETH
+    """Paper Table 1 gear with assumed blanks, supports and damping: the model and analytic
+    mesh cycle of the dynamics tests (tests/dynamics/paper_gear.py)."""
+    return make_model(**overrides), make_cycle()
 
 
 def bench_kernel(repeats: int = 5) -> dict[str, float]:

@@ -3,12 +3,12 @@
 Contacts: "gear" is the synthetic 15 mm / 150 mm contact at p_H = 2.5 GPa used since issue 5,
 "tca" the Table 1 gear's own contact from the TCA (R_b/R_a = 200, configs/contact.yaml).
 Figures: isothermal 129^2 solve time and work units (both contacts, Eyring and Newtonian), the
-algebraic error of the default stop against the 129^2 -> 257^2 grid change, time per
-deformation evaluation at 65^2..513^2 (DC-FFT, O(N log N)), warm start
-from a neighbouring load against a cold start; thermal Eyring (film and solid layers, "tca"
-contact) at 65^2, 129^2 and 257^2, thermal warm start from a neighbouring load, grid (65^2 -> 129^2 -> 257^2) and layer
-(11 -> 21 film layers, 15 -> 25 solid layers) convergence of the maximum temperature rise;
-peak memory, platform. ``--isothermal`` skips the thermal figures.
+algebraic error of the default stop against the 129^2 -> 257^2 grid change, time per deformation
+evaluation at 65^2..513^2 (DC-FFT, O(N log N)), warm start from a neighbouring load against a
+cold start; thermal Eyring (film and solid layers, "tca" contact) at 65^2, 129^2 and 257^2,
+thermal warm start from a neighbouring load, grid (65^2 -> 129^2 -> 257^2) and layer (11 -> 21
+film layers, 15 -> 25 solid layers) convergence of the maximum temperature rise; peak memory,
+platform. ``--isothermal`` skips the thermal figures.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Benchmark the unloaded TCA of the paper's Table 1 drive (one JSON line on stdout).
 
-Figures: first call (includes numba compilation or cache load), warm TCA at 200 angles (median of
-repeats, target < 1 s), warm face-width limits (target < 0.2 s), peak memory, platform.
+The drive is configs/paper_table1.yaml. Figures: first call (includes numba compilation or cache
+load), warm TCA at 200 angles (median of repeats, target < 1 s), warm face-width limits (target
+< 0.2 s), peak memory, platform.
 """
 
 from __future__ import annotations
@@ -12,24 +13,20 @@ import platform
 import resource
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:
     t0 = time.perf_counter()
-    from facegear_cli.geometry import FaceGearDesign, face_width_limits, tca
+    from facegear_cli.config import load_config
+    from facegear_cli.geometry import face_width_limits, tca
+    from facegear_cli.sweep.build import face_gear_design
 
-    design = FaceGearDesign(
-        pinion_teeth=23,
-        face_gear_teeth=86,
-        shaper_teeth=25,
-        module=4e-3,
-        face_width=25e-3,
-        pressure_angle=math.radians(25.0),
-        inner_radius=164e-3,
-        outer_radius=189e-3,
-    )
+    design = face_gear_design(load_config(ROOT / "configs" / "paper_table1.yaml"))
     speed = 3000.0 * 2.0 * math.pi / 60.0
     path = tca(design, pinion_speed=speed, n_angles=200)
     first = time.perf_counter() - t0

@@ -16,7 +16,7 @@ Usage::
 
 ``--points`` coarsens both sweeps (default: the configs' 161 and 151 points), ``--set`` applies
 overrides to both (e.g. ``--set dynamics.transmission_error_um=30``, the setting of
-/work/notes/gear_regimes.md where the model shows all four kinds of motion).
+docs/reading-results.md where the model shows all four kinds of motion).
 """
 
 from __future__ import annotations

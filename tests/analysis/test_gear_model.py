@@ -2,8 +2,8 @@
 
 Kinds (DESIGN.md §7): 2 (limits: the linear regime of the 6-DOF model, where the largest Lyapunov
 exponent is known in closed form from the eigenvalues of the linearised model) and 3 (regimes
-verified by independent evidence in /work/notes/gear_regimes.md: long runs, halved steps, Floquet
-multipliers, Lyapunov estimates by two integrators, spectra).
+verified by independent evidence: long runs, halved steps, Floquet multipliers, Lyapunov
+estimates by two integrators, spectra; the regimes are summarised in docs/reading-results.md).
 
 Every configuration is the Table 1 drive (configs/paper_table1.yaml) with the overrides named in
 each test; the notes file gives the evidence for each setting.
