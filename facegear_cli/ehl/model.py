@@ -237,7 +237,10 @@ class EhlNumerics:
     thermal_tolerance : float
         Pressure <-> temperature coupling stops when the largest temperature change of an
         outer iteration where the film is loaded (p > 1e-3 p_H) is below this fraction of the
-        largest temperature rise [-].
+        largest temperature rise, or when for two outer iterations in a row the outputs
+        (central and minimum film, both tractions relative to themselves; surface and largest
+        film temperature rises relative to the largest rise) changed by less than this
+        fraction, the changes taken undamped [-].
     max_thermal_iterations : int
         Maximum number of outer pressure <-> temperature iterations.
     """

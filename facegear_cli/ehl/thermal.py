@@ -43,7 +43,15 @@ temperature and hands the Yang-Wen coefficients from the through-film integrals 
 equation; then the temperature is solved for the new pressure (inner iterations update the
 Eyring stresses and the heating with the temperature), and so on until the temperature change
 of an outer iteration in the loaded zone (p > LOADED p_H) is below ``thermal_tolerance`` times
-the largest rise and the pressure solve has converged.
+the largest rise and the pressure solve has converged. At high speed the inlet's back-flow
+eddy reaches into that zone (Table 1 path end at 9000 rpm, u_m = 22 m/s: p ~ 1e-3-5e-2 p_H,
+films 4-17 h_c) and its temperature keeps moving by 1-10 K from one iteration to the next while
+the film, the tractions and the surface temperatures have settled to 0.1%; the coupling
+therefore also stops when those outputs (:func:`_outputs`) changed by less than
+``thermal_tolerance`` for two iterations in a row (relative; temperatures relative to the
+largest rise; divided by the damping factor, so a damped step is judged as the undamped one).
+The outer damping halves whenever two successive temperature steps point against each other,
+and is kept once set.
 
 High sliding (issue 15): the shear heating is taken implicitly in its temperature, linearized
 about the current iterate with the sensitivity of a layer sheared at its fixed sliding speed,
@@ -325,6 +333,33 @@ def _acceptable(trial: ContactSolution, previous: ContactSolution, tolerance: fl
     )
 
 
+def _outputs(sol: ContactSolution, energy: _Energy, t0: float) -> np.ndarray:
+    """What a thermal solution delivers: central and minimum film [m], the two traction
+    magnitudes [N], the two surface and the largest film temperature rises [K]."""
+    film = energy.film
+    return np.array(
+        [
+            sol.central_film_thickness,
+            sol.minimum_film_thickness,
+            math.hypot(*sol.traction_1),
+            math.hypot(*sol.traction_2),
+            film[0].max() - t0,
+            film[-1].max() - t0,
+            film.max() - t0,
+        ]
+    )
+
+
+def _output_change(outputs: np.ndarray, previous: np.ndarray | None, rise: float) -> float:
+    """Largest change of the outputs over one outer iteration: films and tractions relative to
+    their value, temperatures relative to the largest rise (inf without a previous one)."""
+    if previous is None:
+        return math.inf
+    diff = np.abs(outputs - previous)
+    scale = np.concatenate([np.abs(outputs[:4]), np.full(3, rise)])
+    return float(np.max(diff / np.maximum(scale, 1e-300)))
+
+
 def _mirror(field, contact):
     um, vm = contact.entrainment_velocity
     if um < 0.0:
@@ -377,6 +412,7 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
     tol = numerics.thermal_tolerance
     omega = 1.0
     previous_step = None
+    previous_outputs, previous_output_change = None, math.inf
     for it in range(1, numerics.max_thermal_iterations + 1):
         before = energy.T.copy()
         change = energy.solve(sol.pressure, sol.film, tol=0.3 * tol)
@@ -392,14 +428,14 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
         # the next without reaching the film: 129^2, 6 kN, slide-to-roll 1.2)
         loaded = sol.pressure > LOADED * hertz.pressure
         change = float(np.abs(step[:, loaded]).max()) if loaded.any() else change
-        if previous_step is not None:
+        if previous_step is not None and float(np.sum(step * previous_step)) < 0.0:
             # successive temperature steps pointing against each other: the pressure <->
-            # temperature loop oscillates (strong heating, thin film), damp the outer update;
-            # steps in the same direction let the damping relax again
-            if float(np.sum(step * previous_step)) < 0.0:
-                omega = max(OMEGA_MIN, 0.5 * omega)
-            else:
-                omega = min(1.0, 1.5 * omega)
+            # temperature loop oscillates (strong heating, thin film), damp the outer update.
+            # The damping is kept once set: relaxing it again after two steps in the same
+            # direction (as before) re-excited the oscillation at high speed and light load
+            # (Table 1 path end at 9000 rpm, 0.05 F_s: outputs swinging 1-10% for 30
+            # iterations, against convergence in 11 with the damping kept)
+            omega = max(OMEGA_MIN, 0.5 * omega)
         if omega < 1.0:
             # the convergence test keeps the undamped change
             energy.T = before + omega * step
@@ -432,8 +468,17 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
             energy.T = before
             break
         sol = trial
-        log.debug("thermal iteration %d: change %.3e K, rise %.2f K", it, change, rise)
-        if change < tol * rise and sol.converged:
+        outputs = _outputs(sol, energy, t0)
+        output_change = _output_change(outputs, previous_outputs, rise)
+        log.debug(
+            "thermal iteration %d: change %.3e K, rise %.2f K, outputs %.2e",
+            it, change, rise, output_change,
+        )  # fmt: skip
+        # judged on the undamped step, like the field change
+        output_change /= omega
+        stationary = output_change < tol and previous_output_change < tol
+        previous_outputs, previous_output_change = outputs, output_change
+        if sol.converged and (change < tol * rise or stationary):
             converged = True
             break
     tf = energy.film

@@ -126,6 +126,8 @@ DEPTH_FIELDS = (
     "dry_centreline_face_gear",
 )
 FILM_FLOOR = 1e-30  # [m]: ln of a zero film (dry model)
+# solver rules that change the thermal maps alone (so that a change keeps the other caches)
+_THERMAL_RULES = {"thermal-ehl": {"thermal_coupling": "stationary outputs, damping kept"}}
 
 
 def friction_coefficient(values: dict, loads) -> np.ndarray:
@@ -245,6 +247,7 @@ class MapSpec:
                 "refinement": "loads, once",
                 "dry_grid": DRY_GRID,
                 "inlet": [INLET_MIN, INLET_MAX, ESTIMATE_GRID],
+                **_THERMAL_RULES.get(self.local_contact, {}),
             },
         }
         text = json.dumps(payload, sort_keys=True, default=float)
