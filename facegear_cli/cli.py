@@ -643,6 +643,7 @@ def mesh(
     from facegear_cli.config import load_config
     from facegear_cli.io.mesh_file import write_mesh_result
     from facegear_cli.ltca import ltca_problem
+    from facegear_cli.ltca.maps import refinement_hint
     from facegear_cli.ltca.problem import check_ltca_inputs
 
     t_start = time.perf_counter()
@@ -668,7 +669,7 @@ def mesh(
     if check and not check.get("passed", True):
         typer.echo(
             "facegear: warning: the EHL map misses its interpolation bounds (1% local "
-            "approach, 3% friction): raise mesh.map_positions / mesh.map_loads",
+            f"approach, 3% friction): {refinement_hint(problem.response_map)}",
             err=True,
         )
 

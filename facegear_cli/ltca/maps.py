@@ -753,7 +753,7 @@ def build_response_map(
         errors = check["errors"]
         log.warning(
             "EHL map self-check: interpolation error %.2g%% in local approach (bound %g%%), "
-            "%.2g%% in friction (bound %g%%)%s; raise mesh.map_positions / mesh.map_loads",
+            "%.2g%% in friction (bound %g%%)%s; %s",
             100 * errors["local_approach"],
             100 * CHECK_BOUNDS["local_approach"],
             100 * errors["friction"],
@@ -761,8 +761,18 @@ def build_response_map(
             ""
             if check_converged.all()
             else f", {np.count_nonzero(~check_converged)} check solves failed",
+            refinement_hint(rmap),
         )
     return dataclasses.replace(rmap, check=check, build_time=time.perf_counter() - t_start)
+
+
+def refinement_hint(rmap: ResponseMap) -> str:
+    """What to raise when a map misses its interpolation bounds (the speeds only when the map
+    has several: its check points lie between speeds as well as between positions and loads)."""
+    keys = ["mesh.map_positions", "mesh.map_loads"]
+    if rmap.speeds.size > 1:
+        keys.append("mesh.map_speeds")
+    return "raise " + " / ".join(keys)
 
 
 def _interleave(first, second):
