@@ -2,9 +2,10 @@
 # Figs. 11 and 12 (scripts/calibrate_paper.py): each value marked 'calibrated' was
 # searched within the stated physical bounds for the best joint agreement score.
 # search: 160 coarse evaluations, 31 min on 2 cores (2026-12-16), with the ISOTHERMAL local
-# model (--set mesh.local_contact=ehl): the thermal maps of Fig. 11 were not available. Scores
-# of the full sweeps with that model: speed 0.719, stiffness 0.600. Both inertias ended on a
-# bound of their range. Provisional: search again with the thermal model when its maps exist.
+# model (--set mesh.local_contact=ehl): the thermal maps of Fig. 11 were not available then.
+# Scores of the full sweeps with that model: speed 0.719, stiffness 0.600; with the thermal
+# model (the configs' default) and these values: speed 0.729, stiffness 0.600. Both inertias
+# ended on a bound of their range. Provisional: not searched with the thermal model.
 base: paper_table1.yaml
 dynamics:
   transmission_error_um: 15.74   # calibrated in [2, 40]: amplitude of the static transmission error at the mesh frequency: ground aerospace gears of m = 4 mm (ISO 1328-1 grade 4-6, single-flank tooth-to-tooth deviation ~4-12 um) up to a shaped, unground face gear (~30-40 um)

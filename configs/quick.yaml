@@ -1,8 +1,8 @@
 # README default: the coupled LTCA / EHL / dynamics loop of the paper (Fig. 10) on the Table 1
 # drive with a rough face gear, over 5000-9000 rpm where its mesh mode is met: 41 speeds at
 # 100 rpm steps. The local contact is the isothermal EHL (its maps build in about a minute);
-# configs/speed.yaml runs the paper's thermal EHL, whose maps over 1000-9000 rpm take far longer
-# to build (more than 40 min on two cores).
+# configs/speed.yaml runs the paper's thermal EHL, whose maps over 1000-9000 rpm take longer
+# to build (15.6 min on two cores).
 # Measured (2 cores): cold first run 82 s (maps 67 s, sweep 13 s), warm ~15 s. Classes:
 # period-1 5000-6600, quasi-periodic 6700, period-6 6800, period-1 6900, chaos 7000-7300,
 # period-2 7400, quasi-periodic 7500-7600, chaos 7700-7800, quasi-periodic 7900,
