@@ -26,7 +26,14 @@ from typing import Annotated, Any, ClassVar, Literal
 
 import annotated_types
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 __all__ = [
     "ConfigError",
@@ -488,7 +495,23 @@ class NumericsSection(_Section):
         300, ge=10, le=10**6, description="Mesh periods for the Lyapunov estimate"
     )
     floquet: bool = Field(True, description="Floquet multipliers of periodic motions")
-    ehl_grid: int = Field(65, ge=17, le=1025, description="EHL nodes per side (LTCA maps)")
+    ehl_grid: int | Literal["auto"] = Field(
+        65,
+        description="EHL nodes per side of the LTCA maps' solves (17-1025), or 'auto': the "
+        "automatic domain and grid refinement of `facegear ehl` for every map entry "
+        "(film_accuracy 0.02; 5-30x the cost of 65)",
+    )
+
+    @field_validator("ehl_grid", mode="before")
+    @classmethod
+    def _ehl_grid(cls, value):
+        if value == "auto":
+            return value
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if isinstance(value, int) and not isinstance(value, bool) and 17 <= value <= 1025:
+            return value
+        raise ValueError("allowed: an integer 17-1025 (nodes per side) or 'auto'")
 
 
 class SweepSection(_Section):

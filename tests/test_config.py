@@ -156,3 +156,15 @@ def test_digest_follows_mesh_table_content_not_its_path(tmp_path):
     assert a == b  # same table under another mount point: shards still merge
     (tmp_path / "b" / "mesh.csv").write_text("phase,stiffness_n_per_m\n0,5e8\n0.5,3e8\n")
     assert config_digest(load_config(tmp_path / "b" / "c.yaml")) != a  # edited table
+
+
+@pytest.mark.parametrize("value", ["fine", "12", "2000", "65.5", "true"])
+def test_ehl_grid_is_an_integer_or_auto(tmp_path, value):
+    from facegear_cli.config import ConfigError, load_config
+
+    with pytest.raises(ConfigError, match=r"numerics\.ehl_grid = .*allowed: an integer 17-1025"):
+        load_config(CONFIGS / "paper_table1.yaml", [f"numerics.ehl_grid={value}"])
+    assert (
+        load_config(CONFIGS / "paper_table1.yaml", ["numerics.ehl_grid=auto"]).numerics.ehl_grid
+        == "auto"
+    )

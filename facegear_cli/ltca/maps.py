@@ -85,6 +85,8 @@ CHECK_BOUNDS = {"local_approach": 0.01, "friction": 0.03}
 DRY_GRID = 33  # grid of the dry solves that start the EHL sharing (Newton start only)
 INLET_MIN, INLET_MAX = 2.5, 6.0  # inlet length bounds [Hertz semi-axes]
 ESTIMATE_GRID = 33
+AUTO = "auto"  # numerics.ehl_grid: the EHL solver's automatic domain and grid for every entry
+AUTO_DRY_GRID = 65  # the dry (hertz) solves of an AUTO map: the rule concerns the film
 Progress = Callable[[int, int, str], None]
 
 # scalar fields of an entry and their smart variable: (forward, inverse) in terms of the load F
@@ -182,8 +184,9 @@ class MapSpec:
     n_positions, n_loads : int
         Map resolution.
     local_contact : {"hertz", "ehl", "thermal-ehl"}
-    grid : int
-        EHL nodes per side (``numerics.ehl_grid``).
+    grid : int or "auto"
+        EHL nodes per side (``numerics.ehl_grid``), or ``AUTO``: every EHL solve chooses its
+        domain and grid by the automatic rule of :mod:`facegear_cli.ehl.auto`.
     """
 
     design: object
@@ -195,7 +198,7 @@ class MapSpec:
     n_positions: int
     n_loads: int
     local_contact: str
-    grid: int
+    grid: int | str
 
     def __post_init__(self) -> None:
         if self.local_contact not in LOCAL_CONTACTS:
@@ -254,17 +257,23 @@ class MapSpec:
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _numerics_description(grid: int, thermal: bool) -> dict:
+def _numerics_description(grid: int | str, thermal: bool) -> dict:
+    if grid == AUTO:
+        return dataclasses.asdict(EhlNumerics(thermal=thermal))
     base = dataclasses.asdict(EhlNumerics(grid=grid, thermal=thermal))
     base.pop("domain")  # chosen per contact by ehl_numerics
     base.pop("film_accuracy")  # automatic grids only: the maps give grid and domain
     return base
 
 
-def ehl_numerics(contact: Contact, grid: int, thermal: bool, film: float) -> EhlNumerics:
+def ehl_numerics(contact: Contact, grid: int | str, thermal: bool, film: float) -> EhlNumerics:
     """Grid and domain of an EHL solve of the maps: the one place that chooses them.
 
-    The grid is ``numerics.ehl_grid``. The inlet must be long enough for a fully flooded film:
+    With ``grid`` = ``AUTO`` both are left to the solver's automatic rule (the domain from the
+    Moes parameters and the ellipticity, the grid refined until the central film's estimated
+    discretization error is below ``film_accuracy``; :mod:`facegear_cli.ehl.auto`), as for
+    ``facegear ehl`` without ``numerics.grid``/``domain``; ``film`` is not used. Otherwise the
+    grid is ``numerics.ehl_grid``. The inlet must be long enough for a fully flooded film:
     Hamrock & Dowson's fully flooded inlet boundary m* = 1 + 3.06 [(R_x/a)^2 H]^0.58 (H = h_c /
     R_x, a the semi-axis along the entrainment; Hamrock & Dowson, Isothermal EHL of point
     contacts, part IV: starvation results, J. Lubr. Technol. 99, 1977) from a film estimate, times
@@ -284,6 +293,8 @@ def ehl_numerics(contact: Contact, grid: int, thermal: bool, film: float) -> Ehl
     film : float
         Central film estimate [m] (the previous, lighter load's, or a coarse solve's).
     """
+    if grid == AUTO:
+        return EhlNumerics(thermal=thermal)
     hz = hertz_scaling(contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus)
     phi = contact.radius_x * max(film, 0.0) / hz.a**2
     meniscus = 1.0 + 3.06 * phi**0.58
@@ -539,10 +550,15 @@ def _centreline(x, y, pressure, depths, body: Solid) -> np.ndarray:
     return out
 
 
-def _dry_entry(contact: Contact, depths, grid: int) -> dict:
+def _dry_grid(grid: int | str) -> int:
+    return AUTO_DRY_GRID if grid == AUTO else int(grid)
+
+
+def _dry_entry(contact: Contact, depths, grid: int | str) -> dict:
     dry = solve_dry_contact(
-        contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus, grid=grid
-    )
+        contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus,
+        grid=_dry_grid(grid),
+    )  # fmt: skip
     return {
         "dry": dry,
         "dry_approach": dry.approach,
@@ -553,8 +569,14 @@ def _dry_entry(contact: Contact, depths, grid: int) -> dict:
 
 
 def _ehl_entry(contact, lubricant, grid, thermal, film, depths, previous, retry=True):
-    """One EHL solve (warm start from ``previous``; a cold retry if that fails and ``retry``)."""
+    """One EHL solve (warm start from ``previous``; a cold retry if that fails and ``retry``).
+
+    An ``AUTO`` map solves every entry cold: a warm start would carry the lighter load's grid
+    and domain (:func:`facegear_cli.ehl.solve_contact`), not the rule's choice at this load.
+    """
     numerics = ehl_numerics(contact, grid, thermal, film)
+    if grid == AUTO:
+        previous = None
     sol = solve_contact(contact, lubricant, numerics, initial=previous)
     if not sol.converged and previous is not None and retry:
         sol = solve_contact(contact, lubricant, numerics)
@@ -615,7 +637,7 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
                 **dry,
             }
         else:
-            if film is None:
+            if film is None and grid != AUTO:
                 film = _film_estimate(contact, lubricant)
             dry = _dry_entry(contact, depths, DRY_GRID)
             dry.pop("dry")
@@ -646,10 +668,11 @@ def solve_point(geometry, load, speed, pinion, face_gear, lubricant, local_conta
     contact = _contact(geometry, float(load), speed, pinion, face_gear)
     if local_contact == "hertz":
         dry = solve_dry_contact(
-            contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus, grid=grid
-        )
+            contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus,
+            grid=_dry_grid(grid),
+        )  # fmt: skip
         return dry.approach, dry.approach, 0.0, bool(dry.converged)
-    film = _film_estimate(contact, lubricant)
+    film = _film_estimate(contact, lubricant) if grid != AUTO else math.nan
     numerics = ehl_numerics(contact, grid, local_contact == "thermal-ehl", film)
     sol = solve_contact(contact, lubricant, numerics)
     approach = sol.elastic_approach - sol.central_film_thickness

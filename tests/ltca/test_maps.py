@@ -135,6 +135,7 @@ def test_key_ignores_what_the_map_does_not_depend_on(override):
         "mesh.map_speed_range_rpm=[1000, 5000]",
         "mesh.local_contact=thermal-ehl",
         "numerics.ehl_grid=65",
+        "numerics.ehl_grid=auto",
     ],
 )
 def test_key_changes_with_what_the_map_depends_on(override):
@@ -287,3 +288,42 @@ def test_a_missed_self_check_refines_the_loads_once(tmp_path, monkeypatch):
     write_map(tmp_path / "m.h5", rmap)
     again = read_map(tmp_path / "m.h5", rmap.key)
     assert again.check["refined"] and again.check["unrefined_errors"] == before
+
+
+# --------------------------------------------------------------------------------------------
+# numerics.ehl_grid = auto: the EHL solver's automatic rule (issue 15) for every entry
+# --------------------------------------------------------------------------------------------
+def test_auto_grid_entries_are_the_automatic_solves():
+    # a column of an AUTO map holds, load by load, what `facegear ehl` gives without
+    # numerics.grid / numerics.domain (automatic domain, grid refined to film_accuracy): no
+    # warm start carries a lighter load's grid and domain into a heavier one
+    from facegear_cli.ehl import EhlNumerics, solve_contact
+    from facegear_cli.ltca.maps import AUTO, _column_geometry, _contact, ehl_numerics, solve_column
+
+    spec = map_spec(small_config("numerics.ehl_grid=auto"))
+    assert spec.grid == AUTO
+    path = _contact_path(spec.design)
+    angles, _ = map_positions(path, spec.n_positions)
+    geometry = _column_geometry(path, spec.design, [angles[-1]])[0]
+    loads = spec.loads[[0, -1]]
+    speed = spec.speeds[0]
+    column = solve_column(
+        geometry, loads, speed, spec.pinion, spec.face_gear, spec.lubricant, "ehl", AUTO,
+        spec.depths,
+    )  # fmt: skip
+    for j, load in enumerate(loads):
+        contact = _contact(geometry, float(load), speed, spec.pinion, spec.face_gear)
+        numerics = ehl_numerics(contact, AUTO, False, float("nan"))
+        assert numerics.grid is None and numerics.domain is None
+        direct = solve_contact(contact, spec.lubricant, EhlNumerics())
+        assert direct.converged and column["converged"][j]
+        assert column["central_film"][j] == pytest.approx(direct.central_film_thickness, rel=1e-9)
+        assert column["elastic_approach"][j] == pytest.approx(direct.elastic_approach, rel=1e-9)
+        assert column["traction_1x"][j] == pytest.approx(direct.traction_1[0], rel=1e-9)
+    # and the two loads get the rule's own choices (measured: 0.05 F_s ends on 129 x 65 with an
+    # inlet of 8 semi-axes, 3 F_s on 257 x 129 with 3.4), which a warm start would not give
+    light = solve_contact(
+        _contact(geometry, float(loads[0]), speed, spec.pinion, spec.face_gear),
+        spec.lubricant, EhlNumerics(),
+    )  # fmt: skip
+    assert light.grids[-1] != direct.grids[-1] and light.domain != direct.domain
