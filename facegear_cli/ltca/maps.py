@@ -57,7 +57,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
-from facegear_cli.ehl import Contact, EhlNumerics, Lubricant, Solid, hertz_scaling, solve_contact
+from facegear_cli.ehl import Contact, EhlNumerics, Lubricant, Solid, solve_contact
+from facegear_cli.ehl.auto import auto_domain
 from facegear_cli.ltca import _kernels
 from facegear_cli.ltca.dry import solve_dry_contact
 
@@ -83,8 +84,6 @@ N_DEPTHS = 9
 N_CHECK = 6  # off-grid points of the self-check (>= 5)
 CHECK_BOUNDS = {"local_approach": 0.01, "friction": 0.03}
 DRY_GRID = 33  # grid of the dry solves that start the EHL sharing (Newton start only)
-INLET_MIN, INLET_MAX = 2.5, 6.0  # inlet length bounds [Hertz semi-axes]
-ESTIMATE_GRID = 33
 AUTO = "auto"  # numerics.ehl_grid: the EHL solver's automatic domain and grid for every entry
 AUTO_DRY_GRID = 65  # the dry (hertz) solves of an AUTO map: the rule concerns the film
 Progress = Callable[[int, int, str], None]
@@ -249,7 +248,7 @@ class MapSpec:
                 "retry": "no cold retry above a failed load",
                 "refinement": "loads, once",
                 "dry_grid": DRY_GRID,
-                "inlet": [INLET_MIN, INLET_MAX, ESTIMATE_GRID],
+                "domain": "ehl.auto.auto_domain",
                 **_THERMAL_RULES.get(self.local_contact, {}),
             },
         }
@@ -266,46 +265,25 @@ def _numerics_description(grid: int | str, thermal: bool) -> dict:
     return base
 
 
-def ehl_numerics(contact: Contact, grid: int | str, thermal: bool, film: float) -> EhlNumerics:
+def ehl_numerics(contact: Contact, lubricant: Lubricant, grid: int | str, thermal: bool):
     """Grid and domain of an EHL solve of the maps: the one place that chooses them.
 
-    With ``grid`` = ``AUTO`` both are left to the solver's automatic rule (the domain from the
-    Moes parameters and the ellipticity, the grid refined until the central film's estimated
-    discretization error is below ``film_accuracy``; :mod:`facegear_cli.ehl.auto`), as for
-    ``facegear ehl`` without ``numerics.grid``/``domain``; ``film`` is not used. Otherwise the
-    grid is ``numerics.ehl_grid``. The inlet must be long enough for a fully flooded film:
-    Hamrock & Dowson's fully flooded inlet boundary m* = 1 + 3.06 [(R_x/a)^2 H]^0.58 (H = h_c /
-    R_x, a the semi-axis along the entrainment; Hamrock & Dowson, Isothermal EHL of point
-    contacts, part IV: starvation results, J. Lubr. Technol. 99, 1977) from a film estimate, times
-    a margin of 1.25, in half semi-axes, between INLET_MIN and INLET_MAX semi-axes. The Table 1
-    contacts at 0.05 F_s need 3.5-6 semi-axes: the solver's default inlet of 2.5 starves them
-    (local approach 0.85 instead of 0.50 um at the path end, 3000 rpm). Outlet 1.5 and 2 semi-axes
-    either side along y, the solver's defaults: the long ellipses (R_b / R_a = 200-400) carry no
-    pressure beyond |y| = b, but with 1.5 the thermal coupling of the fully sliding Table 1
-    contacts at 9.4 kN stalls (30 iterations, 5 K last change) where 2.0 converges in 17.
+    The rule of ``facegear ehl`` (issue 15): the domain from the Moes parameters and the
+    ellipticity (:func:`facegear_cli.ehl.auto.auto_domain`), the grid ``numerics.ehl_grid`` as
+    given, or with ``grid`` = ``AUTO`` refined until the central film's estimated
+    discretization error is below ``film_accuracy`` (:mod:`facegear_cli.ehl.auto`).
 
-    Parameters
-    ----------
-    contact : Contact
-    grid : int
-        Nodes per side.
-    thermal : bool
-    film : float
-        Central film estimate [m] (the previous, lighter load's, or a coarse solve's).
+    The maps had their own inlet rule before (Hamrock & Dowson's fully flooded inlet from a
+    coarse film estimate, 2.5-6 semi-axes, outlet 1.5, 2 semi-axes either side). Measured on
+    the Table 1 path (positions from the approach end to the recess end, 1000-9000 rpm, 0.05,
+    0.47 and 3 F_s, against the automatic rule refined to 2%), 65^2: with that rule the local
+    approach erred by up to 32% of the elastic approach and the friction by up to 79% at the
+    lightest load (a thick film whose side flow the 2 semi-axes cut), with the automatic domain
+    by at most 1.4% and 7.7% (mostly below 1% and 2%; scripts/compare_map_numerics.py).
     """
     if grid == AUTO:
         return EhlNumerics(thermal=thermal)
-    hz = hertz_scaling(contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus)
-    phi = contact.radius_x * max(film, 0.0) / hz.a**2
-    meniscus = 1.0 + 3.06 * phi**0.58
-    inlet = min(max(INLET_MIN, math.ceil(2.0 * 1.25 * meniscus) / 2.0), INLET_MAX)
-    return EhlNumerics(grid=grid, domain=(-inlet, 1.5, 2.0), thermal=thermal)
-
-
-def _film_estimate(contact: Contact, lubricant: Lubricant) -> float:
-    """Central film of a coarse isothermal solve on the longest inlet [m] (sets the domain)."""
-    coarse = EhlNumerics(grid=ESTIMATE_GRID, domain=(-INLET_MAX, 1.5, 2.0))
-    return float(solve_contact(contact, lubricant, coarse).central_film_thickness)
+    return EhlNumerics(grid=grid, domain=auto_domain(contact, lubricant), thermal=thermal)
 
 
 # --------------------------------------------------------------------------------------------
@@ -568,13 +546,13 @@ def _dry_entry(contact: Contact, depths, grid: int | str) -> dict:
     }
 
 
-def _ehl_entry(contact, lubricant, grid, thermal, film, depths, previous, retry=True):
+def _ehl_entry(contact, lubricant, grid, thermal, depths, previous, retry=True):
     """One EHL solve (warm start from ``previous``; a cold retry if that fails and ``retry``).
 
     An ``AUTO`` map solves every entry cold: a warm start would carry the lighter load's grid
     and domain (:func:`facegear_cli.ehl.solve_contact`), not the rule's choice at this load.
     """
-    numerics = ehl_numerics(contact, grid, thermal, film)
+    numerics = ehl_numerics(contact, lubricant, grid, thermal)
     if grid == AUTO:
         previous = None
     sol = solve_contact(contact, lubricant, numerics, initial=previous)
@@ -610,7 +588,6 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
     depths = np.asarray(depths, dtype=np.float64)
     rows = []
     previous = None
-    film = None
     failed = False  # a lighter load of this column failed: a heavier one gets no cold retry
     for load in loads:
         contact = _contact(geometry, float(load), speed, pinion, face_gear)
@@ -637,8 +614,6 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
                 **dry,
             }
         else:
-            if film is None and grid != AUTO:
-                film = _film_estimate(contact, lubricant)
             dry = _dry_entry(contact, depths, DRY_GRID)
             dry.pop("dry")
             previous, row = _ehl_entry(
@@ -646,14 +621,12 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
                 lubricant,
                 grid,
                 local_contact == "thermal-ehl",
-                film,
                 depths,
                 previous,
                 retry=not failed,
             )
             row.update(dry)
             failed = failed or not row["converged"]
-            film = row["central_film"] if row["converged"] else film
         rows.append(row)
     out = {}
     for name in SCALAR_FIELDS + DEPTH_FIELDS:
@@ -672,8 +645,7 @@ def solve_point(geometry, load, speed, pinion, face_gear, lubricant, local_conta
             grid=_dry_grid(grid),
         )  # fmt: skip
         return dry.approach, dry.approach, 0.0, bool(dry.converged)
-    film = _film_estimate(contact, lubricant) if grid != AUTO else math.nan
-    numerics = ehl_numerics(contact, grid, local_contact == "thermal-ehl", film)
+    numerics = ehl_numerics(contact, lubricant, grid, local_contact == "thermal-ehl")
     sol = solve_contact(contact, lubricant, numerics)
     approach = sol.elastic_approach - sol.central_film_thickness
     return approach, sol.elastic_approach, sol.friction_coefficient, bool(sol.converged)

@@ -110,7 +110,7 @@ def test_ehl_local_approach_tends_to_dry_at_vanishing_speed(table1_path, index, 
     v2 = tuple(path.face_gear_rolling_velocity_per_unit_speed[index] * speed)
     contact = Contact(load, path.radius_a[index], path.radius_b[index], v1, v2, STEEL, STEEL)
     lubricant = Lubricant(0.04, 2.2e-8, rheology="eyring")
-    sol = solve_contact(contact, lubricant, ehl_numerics(contact, 129, False, 0.0))
+    sol = solve_contact(contact, lubricant, ehl_numerics(contact, lubricant, 129, False))
     dry = solve_dry_contact(load, contact.radius_x, contact.radius_y, E_REDUCED, grid=65)
     assert sol.converged, sol.message
     local = sol.elastic_approach - sol.central_film_thickness

@@ -275,9 +275,11 @@ def test_a_missed_self_check_refines_the_loads_once(tmp_path, monkeypatch):
     import facegear_cli.ltca.maps as maps
 
     monkeypatch.setattr(maps, "CHECK_BOUNDS", {"local_approach": 1e-9, "friction": 1e-9})
-    config = small_config("mesh.map_positions=8", "mesh.map_loads=5")
+    # (the default 24 positions: with 8 the friction error is the positions', which refining
+    # the loads does not reduce)
+    config = small_config("mesh.map_loads=5")
     spec = map_spec(config)
-    rmap = maps.build_response_map(spec, _contact_path(spec.design))
+    rmap = maps.build_response_map(spec, _contact_path(spec.design), jobs=2)
     assert rmap.check["refined"] and not rmap.check["passed"]
     assert rmap.loads.size == 9
     np.testing.assert_allclose(rmap.loads[0::2], spec.loads)
@@ -313,7 +315,7 @@ def test_auto_grid_entries_are_the_automatic_solves():
     )  # fmt: skip
     for j, load in enumerate(loads):
         contact = _contact(geometry, float(load), speed, spec.pinion, spec.face_gear)
-        numerics = ehl_numerics(contact, AUTO, False, float("nan"))
+        numerics = ehl_numerics(contact, spec.lubricant, AUTO, False)
         assert numerics.grid is None and numerics.domain is None
         direct = solve_contact(contact, spec.lubricant, EhlNumerics())
         assert direct.converged and column["converged"][j]
