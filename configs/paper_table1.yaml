@@ -97,4 +97,9 @@ numerics:
   max_coupling_iterations: 10
   lyapunov: true
   lyapunov_periods: 300        # a torus's finite-time exponent falls below 0.01 after ~200
-  ehl_grid: 65
+  ehl_grid: 65                 # nodes per side of the LTCA maps' EHL solves (domain: the
+                               # automatic rule of `facegear ehl`); 'auto' refines every entry
+                               # to a 2% film (isothermal maps ~5x, thermal 5-30x the time).
+                               # Against it, 65² on the Table 1 path: local approach within
+                               # 1.4% of the elastic approach, friction within 7.7%, the film
+                               # itself 2-70% thin (heavy loads; scripts/compare_map_numerics.py)
