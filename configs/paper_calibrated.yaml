@@ -4,7 +4,7 @@
 # search: 160 coarse evaluations, 31 min on 2 cores (2026-12-16), with the ISOTHERMAL local
 # model (--set mesh.local_contact=ehl): the thermal maps of Fig. 11 were not available then.
 # Scores of the full sweeps with that model: speed 0.719, stiffness 0.600; with the thermal
-# model (the configs' default) and these values: speed 0.729, stiffness 0.600. Both inertias
+# model (the configs' default) and these values: speed 0.719, stiffness 0.600. Both inertias
 # ended on a bound of their range. Provisional: not searched with the thermal model.
 base: paper_table1.yaml
 dynamics:
