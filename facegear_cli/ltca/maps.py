@@ -265,7 +265,9 @@ def _numerics_description(grid: int | str, thermal: bool) -> dict:
     return base
 
 
-def ehl_numerics(contact: Contact, lubricant: Lubricant, grid: int | str, thermal: bool):
+def ehl_numerics(
+    contact: Contact, lubricant: Lubricant, grid: int | str, thermal: bool
+) -> EhlNumerics:
     """Grid and domain of an EHL solve of the maps: the one place that chooses them.
 
     The rule of ``facegear ehl`` (issue 15): the domain from the Moes parameters and the
