@@ -2,7 +2,7 @@
 # drive with a rough face gear, over 5000-9000 rpm where its mesh mode is met: 41 speeds at
 # 100 rpm steps. The local contact is the isothermal EHL (its maps build in about a minute);
 # configs/speed.yaml runs the paper's thermal EHL, whose maps over 1000-9000 rpm take longer
-# to build (15-28 min on two cores).
+# to build (24 min on two cores).
 # Measured (2 cores, 2026-12-16): cold first run 88 s (maps ~73 s, sweep 14 s), warm 16 s.
 # Classes: period-1 5000-6600, period-11 6700, period-6 6800, period-1 6900, chaos 7000-7300,
 # period-2 7400, quasi-periodic 7500, period-9 7600, chaos 7700-7800, quasi-periodic 7900,

@@ -1,14 +1,16 @@
 # Paper Fig. 11: bifurcation diagram over pinion speed, 1000-9000 rpm, Table 1 drive, with the
 # paper's coupled loop (§3, Fig. 10): LTCA under thermal EHL at the dynamic mesh force of each
 # phase, iterated with the dynamics to max|dF|/max|F| <= 1e-3 (docs/coupled-loop.md). The EHL
-# maps cover the sweep's speed range (built once, cached). A cold first build takes about 15 min
-# on two idle cores (78 map columns), 28 min when the self-check refines the loads (measured
-# 2026-12-16), the sweep then 44 s; the isothermal model (--set mesh.local_contact=ehl) builds
-# in about a minute.
+# maps cover the sweep's speed range (built once, cached), at five speeds: with three, their
+# friction missed the self-check's 3 % between speeds (5.6 %, and 6.0 % after the build's
+# refinement of the loads, 28 min); with five it passes (0.10 % approach, 1.25 % friction). A
+# cold first build takes 24 min on two idle cores (126 map columns; measured 2026-12-16), the
+# sweep then 40 s; the isothermal model (--set mesh.local_contact=ehl) builds in minutes.
 base: paper_table1.yaml
 mesh:
   source: ltca
   local_contact: thermal-ehl
+  map_speeds: 5        # 1000-9000 rpm in factors of 1.73 (see above)
 sweep:
   key: operating.pinion_speed_rpm
   start: 1000.0
