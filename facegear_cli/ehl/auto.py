@@ -62,6 +62,13 @@ SIDE_MAX = 4.0
 INLET_SLACK = 0.25  # a solved film may ask for this much more inlet before the domain changes
 FAMILY = (65, 129, 257, 513)  # nodes along the flow of the automatic grids
 SQUARE_ABOVE_DEG = 30.0  # square cells once the flow turns this far off x (Hertzian units)
+# what the automatic domain depends on besides the contact (for cache keys of its users)
+DOMAIN_RULE = {
+    "estimate": "Nijenbanning, Venner & Moes 1994",
+    "inlet": [INLET_FACTOR, INLET_MIN, INLET_MAX],
+    "outlet": OUTLET,
+    "side": [SIDE_MIN, SIDE_FACTOR, SIDE_MAX],
+}
 
 
 @dataclass(frozen=True)

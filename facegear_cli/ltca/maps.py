@@ -58,7 +58,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline, make_interp_spline
 
 from facegear_cli.ehl import Contact, EhlNumerics, Lubricant, Solid, solve_contact
-from facegear_cli.ehl.auto import auto_domain
+from facegear_cli.ehl.auto import DOMAIN_RULE, auto_domain
+from facegear_cli.ehl.thermal import COUPLING_RULE
 from facegear_cli.ltca import _kernels
 from facegear_cli.ltca.dry import solve_dry_contact
 
@@ -127,8 +128,6 @@ DEPTH_FIELDS = (
     "dry_centreline_face_gear",
 )
 FILM_FLOOR = 1e-30  # [m]: ln of a zero film (dry model)
-# solver rules that change the thermal maps alone (so that a change keeps the other caches)
-_THERMAL_RULES = {"thermal-ehl": {"thermal_coupling": "stationary outputs, damping kept"}}
 
 
 def friction_coefficient(values: dict, loads) -> np.ndarray:
@@ -248,8 +247,13 @@ class MapSpec:
                 "retry": "no cold retry above a failed load",
                 "refinement": "loads, once",
                 "dry_grid": DRY_GRID,
-                "domain": "ehl.auto.auto_domain",
-                **_THERMAL_RULES.get(self.local_contact, {}),
+                "domain": DOMAIN_RULE,
+                # the thermal coupling's rules change the thermal maps alone
+                **(
+                    {"thermal_coupling": COUPLING_RULE}
+                    if self.local_contact == "thermal-ehl"
+                    else {}
+                ),
             },
         }
         text = json.dumps(payload, sort_keys=True, default=float)

@@ -142,6 +142,16 @@ def test_key_changes_with_what_the_map_depends_on(override):
     assert map_spec(small_config(override)).key() != map_spec(small_config()).key()
 
 
+def test_key_changes_with_the_ehl_domain_rule(monkeypatch):
+    # the automatic domain's constants are part of the key (its name alone would let maps built
+    # on another rule be reused)
+    import facegear_cli.ltca.maps as maps
+
+    before = map_spec(small_config()).key()
+    monkeypatch.setitem(maps.DOMAIN_RULE, "outlet", 1.6)
+    assert map_spec(small_config()).key() != before
+
+
 # --------------------------------------------------------------------------------------------
 # cache behaviour (dry maps: fast to build)
 # --------------------------------------------------------------------------------------------
@@ -313,19 +323,18 @@ def test_auto_grid_entries_are_the_automatic_solves():
         geometry, loads, speed, spec.pinion, spec.face_gear, spec.lubricant, "ehl", AUTO,
         spec.depths,
     )  # fmt: skip
+    directs = []
     for j, load in enumerate(loads):
         contact = _contact(geometry, float(load), speed, spec.pinion, spec.face_gear)
         numerics = ehl_numerics(contact, spec.lubricant, AUTO, False)
         assert numerics.grid is None and numerics.domain is None
         direct = solve_contact(contact, spec.lubricant, EhlNumerics())
+        directs.append(direct)
         assert direct.converged and column["converged"][j]
         assert column["central_film"][j] == pytest.approx(direct.central_film_thickness, rel=1e-9)
         assert column["elastic_approach"][j] == pytest.approx(direct.elastic_approach, rel=1e-9)
         assert column["traction_1x"][j] == pytest.approx(direct.traction_1[0], rel=1e-9)
     # and the two loads get the rule's own choices (measured: 0.05 F_s ends on 129 x 65 with an
     # inlet of 8 semi-axes, 3 F_s on 257 x 129 with 3.4), which a warm start would not give
-    light = solve_contact(
-        _contact(geometry, float(loads[0]), speed, spec.pinion, spec.face_gear),
-        spec.lubricant, EhlNumerics(),
-    )  # fmt: skip
-    assert light.grids[-1] != direct.grids[-1] and light.domain != direct.domain
+    light, heavy = directs
+    assert light.grids[-1] != heavy.grids[-1] and light.domain != heavy.domain
