@@ -102,6 +102,9 @@ FINAL_FACTOR = 10.0  # full pressure solves once the change is below this x the 
 RELAX = 0.6  # under-relaxation of the temperature updates (heating <-> viscosity feedback)
 ACCEPT_FACTOR = 30.0  # a pressure iterate above 30 pressure tolerances (and 10x the last) failed
 LOADED = 1e-3  # the loaded zone of the convergence test: p > 1e-3 p_H
+# the coupling's stopping and damping rules, named for the cache keys of stored thermal
+# solutions (the LTCA maps): change it with the rules
+COUPLING_RULE = "stationary outputs, damping kept"
 
 
 class ThermalFilm(IsothermalFilm):
@@ -469,13 +472,12 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
             break
         sol = trial
         outputs = _outputs(sol, energy, t0)
-        output_change = _output_change(outputs, previous_outputs, rise)
+        # judged on the undamped step, like the field change
+        output_change = _output_change(outputs, previous_outputs, rise) / omega
         log.debug(
             "thermal iteration %d: change %.3e K, rise %.2f K, outputs %.2e",
             it, change, rise, output_change,
         )  # fmt: skip
-        # judged on the undamped step, like the field change
-        output_change /= omega
         stationary = output_change < tol and previous_output_change < tol
         previous_outputs, previous_output_change = outputs, output_change
         if sol.converged and (change < tol * rise or stationary):

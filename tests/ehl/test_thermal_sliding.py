@@ -36,9 +36,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from facegear_cli.ehl import EhlNumerics, solve_contact
+from facegear_cli.ehl import Contact, EhlNumerics, solve_contact
+from facegear_cli.ehl.thermal import energy_balance
 
-from .conftest import table1_contact, table1_lubricant
+from .conftest import STEEL, table1_contact, table1_lubricant
 from .test_thermal import blok_flash_temperature
 
 SPEED = 8.0  # entrainment speed of issue 15 [m/s]
@@ -130,11 +131,6 @@ def test_traction_curve_has_a_thermal_maximum_and_falls():
 # coupling runs 12 or 80 iterations (a thick, fast film: the discretization, not the coupling).
 @pytest.mark.parametrize("load", [479.7, 4476.1])
 def test_high_speed_gear_contact_converges(load):
-    from facegear_cli.ehl import Contact
-    from facegear_cli.ehl.thermal import energy_balance
-
-    from .conftest import STEEL
-
     con = Contact(load, 0.023787, 4.2517, (24.577, -8.530), (16.698, -7.769), STEEL, STEEL)
     lub = table1_lubricant("eyring")
     domain = (-6.0, 1.5, 2.0) if load < 1000.0 else (-4.5, 1.5, 2.0)
