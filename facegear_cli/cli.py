@@ -133,7 +133,7 @@ class _Reporter:
         self.quiet = quiet
         self.description = description
         self._bar = None
-        self._task = None
+        self._tasks = {}
 
     def __enter__(self):
         if not self.quiet and sys.stderr.isatty():
@@ -160,14 +160,25 @@ class _Reporter:
         return self
 
     def __call__(self, done: int, total: int, message: str) -> None:
+        self._report(self.description, done, total, message)
+
+    def stage(self, description: str):
+        """A progress callback of its own for an earlier stage of the same run (its own bar
+        line, or its own log lines), e.g. the EHL maps a sweep builds before its points."""
+        return lambda done, total, message: self._report(description, done, total, message)
+
+    def _report(self, description: str, done: int, total: int, message: str) -> None:
         if self.quiet:
             return
         if self._bar is not None:
-            if self._task is None:
-                self._task = self._bar.add_task(self.description, total=total, note="")
-            self._bar.update(self._task, completed=done, total=total, note=message[:40])
+            task = self._tasks.get(description)
+            if task is None:
+                task = self._tasks[description] = self._bar.add_task(
+                    description, total=total, note=""
+                )
+            self._bar.update(task, completed=done, total=total, note=message[:40])
         elif message or done == 0:
-            typer.echo(f"{self.description}: {done}/{total} {message}".rstrip(), err=True)
+            typer.echo(f"{description}: {done}/{total} {message}".rstrip(), err=True)
 
     def __exit__(self, *exc):
         if self._bar is not None:
@@ -271,7 +282,6 @@ def _run_plan(
         parse_shard,
         plan_map,
         plan_sweep,
-        prepare_mesh,
         run_sweep,
     )
 
@@ -293,22 +303,15 @@ def _run_plan(
     what = f"{kind} of {plan.key.rsplit('.', 1)[-1]}"
     if plan.is_map:
         what += f" x {plan.y.key.rsplit('.', 1)[-1]}"
-    if plan.config.mesh.source == "ltca":  # refuse a bad output before the maps are built
-        from facegear_cli.io.sweep_file import check_resumable, check_space
-
-        if resume and output.exists():
-            check_resumable(output, **plan.resume_keys())
-        else:
-            check_space(output, plan.shape())
-        if scheduler is not None:  # an unreachable scheduler is bad input before maps build
-            from facegear_cli.sweep.runner import _dask_client
-
-            _dask_client(scheduler).close()
-        _show_cache_line(not quiet)
-        with _Reporter(quiet, "EHL maps") as report:
-            prepare_mesh(plan, jobs=jobs, progress=report)
-        _show_cache_line(False)  # said once; the run below only reads the maps
+    # run_sweep refuses a bad output (and an unreachable scheduler) before it builds the EHL
+    # maps of an ltca sweep; the map cache says once per map whether it built or reused it
+    _show_cache_line(not quiet)
     with _Reporter(quiet, what) as report:
+
+        def points(done, total, message):
+            _show_cache_line(False)  # the maps are done: the points only read them
+            report(done, total, message)
+
         summary = run_sweep(
             plan,
             output,
@@ -316,8 +319,10 @@ def _run_plan(
             backend=backend,
             scheduler=scheduler,
             resume=resume,
-            progress=report,
+            progress=points,
+            mesh_progress=report.stage("EHL maps"),
         )
+    _show_cache_line(False)
     if not quiet:
         counts = ", ".join(f"{n} {s}" for s, n in sorted(summary.statuses.items()))
         refined = f", {summary.refined} inserted by refinement" if summary.refined else ""

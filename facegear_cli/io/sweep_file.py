@@ -499,8 +499,8 @@ def check_resumable(
     """Read ``path`` and check that ``--resume`` may continue it (the same configuration,
     shard and ``attrs``); return its content. :class:`SweepFileError` (one line) otherwise.
 
-    :meth:`SweepWriter.resume` checks this itself; a caller with long work before it (the EHL
-    maps of an ``ltca`` sweep) checks first, so a wrong file is refused before that work.
+    :meth:`SweepWriter.resume` checks this before it reopens the file (a sweep reopens it
+    before it builds its EHL maps, so a wrong file is refused before that work).
     """
     path = Path(path)
     try:
@@ -528,8 +528,9 @@ def check_space(path: str | Path, shape: SweepShape) -> None:
     """Raise :class:`~facegear_cli.io.files.OutputWriteError` if a sweep file of ``shape``
     cannot be written at ``path`` (free space, file-size limit).
 
-    :meth:`SweepWriter.create` checks this itself; a caller with long work before it (the EHL
-    maps of an ``ltca`` sweep) checks first, so the refusal comes before that work.
+    :meth:`SweepWriter.create` checks this itself; :func:`facegear_cli.sweep.runner.run_sweep`
+    checks first when it has the EHL maps of an ``ltca`` sweep to build, so that the refusal
+    comes before that work.
     """
     ensure_space(Path(path), _file_bytes(shape))
 

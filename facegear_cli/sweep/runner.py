@@ -43,7 +43,13 @@ from facegear_cli.config import (
     validate_mapping,
 )
 from facegear_cli.io.files import OutputWriteError
-from facegear_cli.io.sweep_file import PointAxes, PointRecord, SweepShape, SweepWriter
+from facegear_cli.io.sweep_file import (
+    PointAxes,
+    PointRecord,
+    SweepShape,
+    SweepWriter,
+    check_space,
+)
 from facegear_cli.sweep.point import PointSeed, run_point, spectrum_axis
 
 log = logging.getLogger(__name__)
@@ -747,22 +753,30 @@ def run_sweep(
     scheduler: str | None = None,
     resume: bool = False,
     progress: Progress | None = None,
+    mesh_progress: Progress | None = None,
 ) -> SweepSummary:
-    """Compute the plan's points (chains, then refinement levels) and stream them into ``out``.
+    """Build the EHL maps of an ``ltca`` plan (:func:`prepare_mesh`, progress on
+    ``mesh_progress``), then compute the plan's points (chains, then refinement levels) and
+    stream them into ``out`` (progress on ``progress``).
 
-    The writer holds the output's lock for the run (a second writer is refused). A failed
-    write stops the run with :class:`~facegear_cli.io.files.OutputWriteError` (exit code 1)
-    that says how many points are kept; ``resume=True`` completes the file.
+    What would refuse the run is checked before the maps are built, which can take many
+    minutes: an unreachable scheduler, a file ``resume`` cannot continue (reopened here, its
+    lock held from then on), an output without the space the file needs. The file itself is
+    created after the maps, so a map build that fails leaves no file behind. The writer holds
+    the output's lock for the run (a second writer is refused). A failed write stops the run
+    with :class:`~facegear_cli.io.files.OutputWriteError` (exit code 1) that says how many
+    points are kept; ``resume=True`` completes the file.
     """
     out = Path(out)
     start = time.perf_counter()
     attrs = plan.attrs()
-    # bad input (an unreachable scheduler, a file of another sweep) fails before the maps build
     client = _dask_client(scheduler) if backend == "dask" else None
     writer = None
     if resume and out.exists():
         writer = SweepWriter.resume(out, **plan.resume_keys())
-    prepare_mesh(plan, jobs=jobs)
+    elif plan.config.mesh.source == "ltca":
+        check_space(out, plan.shape())  # SweepWriter.create checks again (cheap: a stat)
+    prepare_mesh(plan, jobs=jobs, progress=mesh_progress)
     pool = _pool(jobs, client)
     if writer is None:
         writer = SweepWriter.create(

@@ -12,6 +12,7 @@ import os
 
 import h5py
 import numpy as np
+import pytest
 
 from facegear_cli.config import load_config
 from facegear_cli.ltca.problem import map_spec
@@ -62,3 +63,64 @@ def test_ltca_sweep_runs_with_one_map_build(tiny_config, tmp_path, monkeypatch):
         share = f["mesh_cycle/load_sharing"][...]
     assert k.shape == (3, 32) and np.all(k > 1e8)
     np.testing.assert_allclose(share.sum(axis=2), 1.0)
+
+
+def _no_map_build(monkeypatch):
+    """Fail the test if an EHL map is built (the refusals below must come before)."""
+    from facegear_cli.ltca import cache
+
+    def build(*_args, **_kwargs):
+        raise AssertionError("the EHL maps were built before the output was refused")
+
+    monkeypatch.setattr(cache, "build_response_map", build)
+
+
+def test_an_output_without_space_is_refused_before_the_maps(tiny_config, tmp_path, monkeypatch):
+    from facegear_cli.io import files, sweep_file
+
+    monkeypatch.setenv("FACEGEAR_CACHE", str(tmp_path / "cache"))
+    _no_map_build(monkeypatch)
+
+    def full(path, nbytes):
+        raise files.OutputWriteError(f"{path}: needs {nbytes / 1e6:.2f} MB, 0 MB free")
+
+    monkeypatch.setattr(sweep_file, "ensure_space", full)
+    plan = plan_sweep(load_config(tiny_config, [*LTCA, "sweep.points=2"]))
+    out = tmp_path / "out.h5"
+    with pytest.raises(files.OutputWriteError, match="0 MB free"):
+        run_sweep(plan, out, jobs=1)
+    assert not out.exists() and not (tmp_path / "cache").exists()
+
+
+def test_a_file_resume_cannot_continue_is_refused_before_the_maps(
+    tiny_config, tmp_path, monkeypatch
+):
+    from facegear_cli.io.sweep_file import SweepFileError
+
+    monkeypatch.setenv("FACEGEAR_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "out.h5"
+    run_sweep(plan_sweep(load_config(tiny_config, ["sweep.points=2"])), out, jobs=1)
+    before = out.read_bytes()
+    _no_map_build(monkeypatch)
+    plan = plan_sweep(load_config(tiny_config, [*LTCA, "sweep.points=2"]))
+    with pytest.raises(SweepFileError, match="another configuration"):
+        run_sweep(plan, out, jobs=1, resume=True)
+    assert out.read_bytes() == before and not (tmp_path / "cache").exists()
+
+
+def test_the_maps_report_on_their_own_progress_channel(tiny_config, tmp_path, monkeypatch):
+    monkeypatch.setenv("FACEGEAR_CACHE", str(tmp_path / "cache"))
+    plan = plan_sweep(load_config(tiny_config, [*LTCA, "sweep.points=2"]))
+    maps, points = [], []
+    run_sweep(
+        plan,
+        tmp_path / "out.h5",
+        jobs=1,
+        progress=lambda *a: points.append(a),
+        mesh_progress=lambda *a: maps.append(a),
+    )
+    assert maps and maps[0][2].startswith("EHL maps: 8 positions x 5 loads x 2 speeds")
+    assert maps[-1][0] == maps[-1][1]  # every map task reported
+    assert points and points[-1][0] == points[-1][1] == 2
+    assert all("position" not in a[2] for a in points)  # no map task on the points' channel
+    assert any("position 1/8" in a[2] for a in maps)
