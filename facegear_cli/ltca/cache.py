@@ -131,6 +131,8 @@ def write_map(path: str | os.PathLike, rmap: ResponseMap) -> None:
                     "check_passed": bool(rmap.check["passed"]),
                     "check_refined": bool(rmap.check.get("refined", False)),
                     "check_unrefined_errors": json.dumps(rmap.check.get("unrefined_errors")),
+                    "check_refined_axis": rmap.check.get("refined_axis") or "",
+                    "check_axis_errors": json.dumps(rmap.check.get("axis_errors")),
                     "checksum": _checksum(rmap.key, arrays),
                 }
             )
@@ -170,6 +172,8 @@ def read_map(path: str | os.PathLike, key: str) -> ResponseMap:
         "passed": bool(attrs["check_passed"]),
         "refined": bool(attrs.get("check_refined", False)),
         "unrefined_errors": json.loads(attrs.get("check_unrefined_errors", "null")),
+        "refined_axis": str(attrs.get("check_refined_axis", "")) or None,
+        "axis_errors": json.loads(attrs.get("check_axis_errors", "null")),
     }
     return ResponseMap(
         key=key,

@@ -37,8 +37,12 @@ ascending order, each EHL solve warm-started from the previous load; tasks run i
 ``jobs`` (joblib). Self-check: ``N_CHECK`` direct solves at off-grid points (all axes between
 nodes) are compared with the interpolant; the errors (local approach relative to the elastic
 approach, since the local approach itself passes through zero where the film equals the elastic
-approach; friction relative) are stored with the map and reported. An entry whose solve does not
-converge (after a cold retry) is kept, flagged and listed by position, load and speed.
+approach; friction relative) are stored with the map and reported. A miss refines once the
+axis, loads or speeds, whose leave-one-out error is the largest (:func:`leave_one_out_errors`:
+six random check points cannot say between which nodes the error lies; the map's own entries,
+each predicted without itself, can); where the positions rank worst nothing is refined. An
+entry whose solve does not converge (after a cold retry) is kept, flagged and listed by
+position, load and speed.
 
 The grid and domain of every EHL solve come from :func:`ehl_numerics` alone.
 """
@@ -75,7 +79,8 @@ __all__ = [
     "LOCAL_CONTACTS",
 ]
 
-SCHEMA = 1  # bump when the content or meaning of a map changes (part of the cache key)
+SCHEMA = 2  # bump when the content or meaning of a map changes (part of the cache key)
+# 2: the self-check's refinement picks its axis (loads or speeds) by leave-one-out errors
 LOCAL_CONTACTS = ("hertz", "ehl", "thermal-ehl")
 LOAD_RANGE = (0.05, 3.0)  # loads of the map in units of the static single-pair load
 RHO_MIN = 1e-3  # innermost position node: this fraction of the branch length from the pitch
@@ -336,8 +341,10 @@ class ResponseMap:
     n_loads, n_speeds) bool; ``unconverged`` one line per unconverged entry; ``check`` the
     self-check: ``points`` (n, 3) = (angle [rad], load [N], speed [rad/s]), ``direct`` and
     ``interpolated`` (n, 2) = (local approach [m], friction), ``errors`` {local_approach,
-    friction} (max over the points), ``passed`` and ``refined`` (the loads were refined once
-    to meet the bounds).
+    friction} (max over the points), ``passed``, ``refined`` (an axis was refined once to meet
+    the bounds), ``refined_axis`` ("loads", "speeds" or None) and ``axis_errors`` (the
+    leave-one-out estimates that chose it, :func:`leave_one_out_errors`; None when the check
+    passed at once).
     """
 
     key: str
@@ -691,10 +698,14 @@ def build_response_map(
 ) -> ResponseMap:
     """Solve every entry of the map and its self-check (module docstring), in parallel.
 
-    When the self-check misses its bounds (and its direct solves converged), the loads are
-    refined once: the log-midpoints of the loads are solved in every column (2 n - 1 loads),
-    and the same points are checked again; the check records the refinement. A map that still
-    misses them is kept, and its errors are reported (log warning, ``map_interpolation_error``).
+    When the self-check misses its bounds (and its direct solves converged), the axis with
+    the largest leave-one-out interpolation error (:func:`leave_one_out_errors`) is refined
+    once: the log-midpoints of the loads are solved in every column (2 n - 1 loads), or the
+    log-midpoints of the speeds at every position (2 n - 1 speeds), and the same points are
+    checked again; the check records the refinement and the estimates that chose it. Where the
+    positions' error is the largest nothing is refined (a finer load or speed axis would not
+    reduce it). A map that still misses the bounds is kept, and its errors are reported (log
+    warning naming the axis to raise, ``map_interpolation_error``).
 
     Parameters
     ----------
@@ -729,25 +740,29 @@ def build_response_map(
     rmap = _assemble(spec, angles, pitch, lengths, loads, speeds, depths, columns)
     check = _self_check(rmap, checks, direct, check_converged)
     if not check["passed"] and check_converged.all():
-        log.info("EHL map self-check missed its bounds (%s): refining the loads", check["errors"])
-        middle = np.sqrt(loads[:-1] * loads[1:])
-
-        def refining(done, total, note):
-            progress(done, total, f"refining the loads: {note}")
-
-        extra, _, _ = _solve_columns(
-            geometry, angles, pitch, middle, speeds, np.empty((0, 3)), common, depths, jobs,
-            refining if progress else None,
-        )  # fmt: skip
-        refined = np.empty(2 * loads.size - 1)
-        refined[0::2], refined[1::2] = loads, middle
-        merged = {}
-        for key, column in columns.items():
-            merged[key] = {name: _interleave(column[name], extra[key][name]) for name in column}
-        rmap = _assemble(spec, angles, pitch, lengths, refined, speeds, depths, merged)
+        estimates = leave_one_out_errors(rmap)
+        axis = max(estimates, key=estimates.get)
         before = check["errors"]
-        check = _self_check(rmap, checks, direct, check_converged)
-        check.update(refined=True, unrefined_errors=before)
+        if axis in REFINABLE:
+            log.info(
+                "EHL map self-check missed its bounds (%s): refining the %s (leave-one-out "
+                "errors %s)", before, axis, estimates,
+            )  # fmt: skip
+            rmap = _refine(rmap, axis, spec, geometry, angles, pitch, lengths, columns,
+                           common, depths, jobs, progress)  # fmt: skip
+            check = _self_check(rmap, checks, direct, check_converged)
+        else:
+            log.info(
+                "EHL map self-check missed its bounds (%s): the positions' interpolation "
+                "error is the largest (leave-one-out errors %s), which refining the loads or "
+                "the speeds would not reduce", before, estimates,
+            )  # fmt: skip
+        check.update(
+            refined=axis in REFINABLE,
+            refined_axis=axis if axis in REFINABLE else None,
+            axis_errors=estimates,
+            unrefined_errors=before,
+        )
     for line in rmap.unconverged:
         log.warning("EHL map entry not converged: %s", line)
     if not check["passed"]:
@@ -762,18 +777,134 @@ def build_response_map(
             ""
             if check_converged.all()
             else f", {np.count_nonzero(~check_converged)} check solves failed",
-            refinement_hint(rmap),
+            refinement_hint(rmap, check.get("axis_errors")),
         )
     return dataclasses.replace(rmap, check=check, build_time=time.perf_counter() - t_start)
 
 
-def refinement_hint(rmap: ResponseMap) -> str:
-    """What to raise when a map misses its interpolation bounds (the speeds only when the map
-    has several: its check points lie between speeds as well as between positions and loads)."""
-    keys = ["mesh.map_positions", "mesh.map_loads"]
-    if rmap.speeds.size > 1:
-        keys.append("mesh.map_speeds")
-    return "raise " + " / ".join(keys)
+MAP_KEYS = {"positions": "mesh.map_positions", "loads": "mesh.map_loads",
+            "speeds": "mesh.map_speeds"}  # fmt: skip
+REFINABLE = ("loads", "speeds")  # the axes the self-check's refinement adds nodes to
+
+
+def refinement_hint(rmap: ResponseMap, axis_errors: dict | None = None) -> str:
+    """What to raise when a map misses its interpolation bounds: the keys of the axes in the
+    order of their leave-one-out errors when known (the speeds only when the map has several:
+    its check points lie between speeds as well as between positions and loads)."""
+    axes = ["positions", "loads"] + (["speeds"] if rmap.speeds.size > 1 else [])
+    if axis_errors:
+        axes.sort(key=lambda a: -axis_errors.get(a, 0.0))
+    return "raise " + " / ".join(MAP_KEYS[a] for a in axes)
+
+
+def leave_one_out_errors(rmap: ResponseMap) -> dict:
+    """Interpolation error along each axis of the map, estimated from its own entries.
+
+    For every interior node of an axis, the entry is predicted by the interpolant of that axis
+    (:class:`MapInterpolant`'s splines: per branch in w for the positions, in ln F for the
+    loads, in ln speed for the speeds) built without it, and compared with the solved entry:
+    the local approach relative to the elastic approach and the friction relative, each over
+    its self-check bound, the larger of the two, the largest over the entries. This is the
+    error at twice the node spacing; it ranks the axes (which one to refine), it is not the
+    map's error. An axis of two nodes (linear, nothing to leave out) is ``inf``, one of one
+    node 0. Unconverged entries are neither predicted nor (after the interpolant's fill)
+    trusted as nodes.
+    """
+    interp = MapInterpolant(rmap)
+    smart = interp._smart
+    names = ("elastic_approach", "central_film") + tuple(
+        n for n in SCALAR_FIELDS if "traction" in n
+    )
+    loads = rmap.loads[None, :, None]
+    truth = {
+        "local_approach": rmap.fields["elastic_approach"] - rmap.fields["central_film"],
+        "friction": friction_coefficient(rmap.fields, loads),
+    }
+    scale = {
+        "local_approach": np.abs(rmap.fields["elastic_approach"]),
+        "friction": np.abs(truth["friction"]),
+    }
+    dry = rmap.local_contact == "hertz"
+    entry_loads = np.broadcast_to(loads, rmap.converged.shape)
+
+    def worst(predicted: dict, index) -> float:
+        f = entry_loads[index]
+        values = {v: from_smart(v, predicted[v], f) for v in names}
+        got = {
+            "local_approach": values["elastic_approach"] - values["central_film"],
+            "friction": friction_coefficient(values, f),
+        }
+        ok = rmap.converged[index]
+        out = 0.0
+        for q in ("local_approach",) + (() if dry else ("friction",)):
+            err = np.abs(got[q] - truth[q][index]) / np.maximum(scale[q][index], 1e-300)
+            if ok.any():
+                out = max(out, float(np.max(err[ok])) / CHECK_BOUNDS[q])
+        return out
+
+    out = {}
+    # loads and speeds: a spline along axis 1 / 2 of the smart variables
+    for axis, name, coord in ((1, "loads", interp.log_loads), (2, "speeds", interp.log_speeds)):
+        n = coord.size
+        if n <= 2:
+            out[name] = math.inf if n == 2 else 0.0
+            continue
+        e = 0.0
+        for j in range(1, n - 1):
+            keep = np.arange(n) != j
+            predicted = {
+                v: make_interp_spline(
+                    coord[keep], np.compress(keep, smart[v], axis=axis), k=min(3, n - 2), axis=axis
+                )(coord[j])
+                for v in names
+            }
+            index = (slice(None), j, slice(None)) if axis == 1 else (slice(None), slice(None), j)
+            e = max(e, worst(predicted, index))
+        out[name] = e
+    # positions: per branch, a cubic spline in w
+    e = 0.0
+    for side in (-1.0, 1.0):
+        nodes = np.flatnonzero(interp._branch == side)
+        nodes = nodes[np.argsort(interp._w[nodes])]
+        w = interp._w[nodes]
+        for k in range(1, nodes.size - 1):
+            keep = np.arange(nodes.size) != k
+            k_spline = min(3, int(keep.sum()) - 1)  # not-a-knot cubic, as MapInterpolant's
+            predicted = {
+                v: make_interp_spline(w[keep], smart[v][nodes[keep]], k=k_spline, axis=0)(w[k])
+                for v in names
+            }
+            e = max(e, worst(predicted, (nodes[k], slice(None), slice(None))))
+    out["positions"] = e
+    return {a: out[a] for a in ("positions", "loads", "speeds")}
+
+
+def _refine(rmap, axis, spec, geometry, angles, pitch, lengths, columns, common, depths, jobs,
+            progress) -> ResponseMap:  # fmt: skip
+    """The map with the log-midpoints of ``axis`` ("loads" or "speeds") solved and merged in."""
+    loads, speeds = rmap.loads, rmap.speeds
+
+    def refining(done, total, note):
+        progress(done, total, f"refining the {axis}: {note}")
+
+    middle = np.sqrt((loads if axis == "loads" else speeds)[:-1]
+                     * (loads if axis == "loads" else speeds)[1:])  # fmt: skip
+    extra, _, _ = _solve_columns(
+        geometry, angles, pitch, middle if axis == "loads" else loads,
+        middle if axis == "speeds" else speeds, np.empty((0, 3)), common, depths, jobs,
+        refining if progress else None,
+    )  # fmt: skip
+    if axis == "loads":
+        merged = {
+            key: {name: _interleave(column[name], extra[key][name]) for name in column}
+            for key, column in columns.items()
+        }
+        loads = _interleave(loads, middle)
+    else:
+        merged = {(i, 2 * m): column for (i, m), column in columns.items()}
+        merged.update({(i, 2 * m + 1): column for (i, m), column in extra.items()})
+        speeds = _interleave(speeds, middle)
+    return _assemble(spec, angles, pitch, lengths, loads, speeds, depths, merged)
 
 
 def _interleave(first, second):
@@ -883,6 +1014,8 @@ def _self_check(rmap: ResponseMap, points, direct, converged) -> dict:
         "passed": passed,
         "bounds": dict(CHECK_BOUNDS),
         "refined": False,
+        "refined_axis": None,
+        "axis_errors": None,
     }
 
 

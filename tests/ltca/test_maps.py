@@ -338,3 +338,128 @@ def test_auto_grid_entries_are_the_automatic_solves():
     # inlet of 8 semi-axes, 3 F_s on 257 x 129 with 3.4), which a warm start would not give
     light, heavy = directs
     assert light.grids[-1] != heavy.grids[-1] and light.domain != heavy.domain
+
+
+# --------------------------------------------------------------------------------------------
+# The self-check's refinement refines the axis whose interpolation error is the largest
+# --------------------------------------------------------------------------------------------
+def _analytic_solver(monkeypatch, friction):
+    """Replace the map's solves by a closed-form contact (Hertz approach ~ F^(2/3), a film
+    ~ F^-0.07 u^0.7, tractions mu(F, speed) F, no y components): the refinement logic meets a
+    response whose shape along each axis the test chooses, in milliseconds per column."""
+    import facegear_cli.ltca.maps as maps
+
+    def values(load, speed, geometry):
+        approach = 2e-6 * (load / 1e4) ** (2.0 / 3.0)
+        film = 3e-7 * (load / 1e4) ** -0.07 * (speed / 300.0) ** 0.7
+        return approach, film, friction(load, speed, geometry)
+
+    def column(geometry, loads, speed, *_args):
+        rows = [values(float(f), speed, geometry) for f in loads]
+        loads = np.asarray(loads, dtype=np.float64)
+        out = {name: np.zeros(loads.size) for name in maps.SCALAR_FIELDS}
+        out.update({name: np.zeros((loads.size, 5)) for name in maps.DEPTH_FIELDS})
+        out["elastic_approach"] = np.array([r[0] for r in rows])
+        out["dry_approach"] = out["elastic_approach"]
+        out["central_film"] = np.array([r[1] for r in rows])
+        out["minimum_film"] = 0.6 * out["central_film"]
+        mu = np.array([r[2] for r in rows])
+        out["traction_1x"], out["traction_2x"] = 1.2 * mu * loads, -0.8 * mu * loads
+        for name in ("max_pressure", "semi_axis_a", "semi_axis_b", "dry_semi_axis_b"):
+            out[name] = loads ** (1.0 / 3.0)
+        out["converged"] = np.ones(loads.size, dtype=bool)
+        out["message"] = ["analytic"] * loads.size
+        return out
+
+    def point(geometry, load, speed, *_args):
+        approach, film, mu = values(float(load), speed, geometry)
+        return approach - film, approach, mu, True
+
+    monkeypatch.setattr(maps, "solve_column", column)
+    monkeypatch.setattr(maps, "solve_point", point)
+    monkeypatch.setattr(maps, "N_DEPTHS", 5)
+
+
+def _analytic_map(monkeypatch, friction, *overrides):
+    import facegear_cli.ltca.maps as maps
+
+    _analytic_solver(monkeypatch, friction)
+    spec = map_spec(small_config("mesh.map_speed_range_rpm=[1000, 9000]", *overrides))
+    return spec, maps.build_response_map(spec, _contact_path(spec.design), jobs=1)
+
+
+def _bump_in_speed(load, speed, _geometry=None):
+    # a friction maximum between the speeds of a three-speed map (like the thermal friction
+    # near the pitch point, which rises and falls with speed), smooth in the load
+    x = np.log(speed / (3000.0 * np.pi / 30.0))
+    return 0.03 * (load / 1e4) ** 0.05 * (1.0 + 0.6 * np.exp(-4.0 * x * x) * np.cos(3.0 * x))
+
+
+def _bump_in_load(load, speed, _geometry=None):
+    x = np.log(load / 6000.0)
+    return 0.03 * (speed / 300.0) ** -0.1 * (1.0 + 0.6 * np.exp(-6.0 * x * x) * np.cos(4.0 * x))
+
+
+def test_leave_one_out_ranks_the_axis_that_misses(monkeypatch):
+    # a response polynomial (cubic) in ln F is reproduced by the load splines without any one
+    # node: zero along the loads; the speed bump is not: the largest error is the speeds'
+    from facegear_cli.ltca.maps import leave_one_out_errors
+
+    spec, rmap = _analytic_map(monkeypatch, _bump_in_speed, "mesh.map_speeds=3")
+    errors = leave_one_out_errors(rmap)
+    assert set(errors) == {"positions", "loads", "speeds"}
+    assert errors["positions"] < 1e-6  # no position dependence at all
+    assert errors["speeds"] > 10.0 * errors["loads"]
+    assert errors["speeds"] > 1.0  # beyond the friction bound at twice the speed spacing
+
+
+def test_a_check_missed_between_speeds_refines_the_speeds(monkeypatch, tmp_path):
+    spec, rmap = _analytic_map(monkeypatch, _bump_in_speed, "mesh.map_speeds=3")
+    check = rmap.check
+    assert check["refined"] and check["refined_axis"] == "speeds"
+    assert check["axis_errors"]["speeds"] == max(check["axis_errors"].values())
+    assert check["unrefined_errors"]["friction"] > CHECK_BOUNDS["friction"]
+    assert check["errors"]["friction"] < check["unrefined_errors"]["friction"]
+    # five speeds, the old ones kept and the log-midpoints added; the loads untouched
+    assert rmap.speeds.size == 5 and rmap.loads.size == spec.loads.size
+    speeds = np.asarray(spec.speeds)
+    np.testing.assert_allclose(rmap.speeds[0::2], speeds)
+    np.testing.assert_allclose(rmap.speeds[1::2], np.sqrt(speeds[:-1] * speeds[1:]))
+    # each new column sits at its own speed
+    mu = (np.abs(rmap.fields["traction_1x"]) + np.abs(rmap.fields["traction_2x"])) / (
+        2.0 * rmap.loads[None, :, None]
+    )
+    want = _bump_in_speed(rmap.loads[None, :, None], rmap.speeds[None, None, :])
+    np.testing.assert_allclose(mu, np.broadcast_to(want, mu.shape), rtol=1e-12)
+    write_map(tmp_path / "m.h5", rmap)
+    again = read_map(tmp_path / "m.h5", rmap.key)
+    assert again.check["refined_axis"] == "speeds"
+    assert again.check["axis_errors"] == check["axis_errors"]
+
+
+def test_a_check_missed_between_loads_refines_the_loads(monkeypatch):
+    spec, rmap = _analytic_map(monkeypatch, _bump_in_load, "mesh.map_speeds=3", "mesh.map_loads=5")
+    assert rmap.check["refined_axis"] == "loads"
+    assert rmap.loads.size == 9 and rmap.speeds.size == 3
+    assert rmap.check["errors"]["friction"] < rmap.check["unrefined_errors"]["friction"]
+
+
+def _wavy_along_the_path(load, speed, geometry):
+    # friction oscillating with the slide-to-roll ratio of the position, nothing else
+    u1, u2 = np.array(geometry["pinion"]), np.array(geometry["face_gear"])
+    srr = np.linalg.norm(u1 - u2) / np.linalg.norm(u1 + u2)
+    return 0.03 * (1.0 + 0.5 * np.cos(40.0 * srr)) + 0.0 * load * speed
+
+
+def test_a_check_the_positions_miss_refines_nothing(monkeypatch, caplog):
+    # a friction that depends on the position only: refining loads or speeds cannot help, so
+    # nothing is refined and the warning names mesh.map_positions first
+    with caplog.at_level("WARNING", logger="facegear_cli.ltca.maps"):
+        spec, rmap = _analytic_map(
+            monkeypatch, _wavy_along_the_path, "mesh.map_speeds=3", "mesh.map_positions=8"
+        )
+    check = rmap.check
+    assert not check["passed"] and not check["refined"] and check["refined_axis"] is None
+    assert rmap.loads.size == spec.loads.size and rmap.speeds.size == 3
+    assert check["axis_errors"]["loads"] < 1e-6 and check["axis_errors"]["speeds"] < 1e-6
+    assert "raise mesh.map_positions" in caplog.text
