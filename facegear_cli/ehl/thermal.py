@@ -475,8 +475,8 @@ def solve_thermal(contact, lubricant, numerics, initial, t_start, solve_frame, h
         # judged on the undamped step, like the field change
         output_change = _output_change(outputs, previous_outputs, rise) / omega
         log.debug(
-            "thermal iteration %d: change %.3e K, rise %.2f K, outputs %.2e",
-            it, change, rise, output_change,
+            "thermal iteration %d: change %.3e K, rise %.2f K, outputs %.2e, damping %.3g",
+            it, change, rise, output_change, omega,
         )  # fmt: skip
         stationary = output_change < tol and previous_output_change < tol
         previous_outputs, previous_output_change = outputs, output_change
