@@ -258,6 +258,14 @@ def relax_lines(
 
 EYRING_LINEAR = 1e-3  # tau_e/tau0 below which the Ree-Eyring law is Newtonian to 2e-7
 
+# The per-node Newton solve of the Ree-Eyring surface stress stops once its step is below
+# EYRING_STEP of the stress: it converges quadratically, so the stress is then exact to ~1e-16,
+# while 1/eta* and its derivative (evaluated before that step) are off by about the step, and
+# the Yang-Wen coefficients by less (measured on thermal Table 1 contacts: rho/eta_e 3e-8,
+# q* 1e-11 relative at 1e-8). A step bound of 1e-11 cost one more Newton iteration at most
+# nodes (the kernel ~30% longer) for coefficients that differ by those amounts.
+EYRING_STEP = 1e-8
+
 
 @njit(error_model="numpy")
 def _g_of(eta, s, tau0):
@@ -354,8 +362,8 @@ def _eyring_node(eta, rho, hh, px, py, u1, v1, du, dv, tau0, newtonian, zq, wq, 
                 sty *= lim / smax
             tx += stx
             ty += sty
-            if smax <= 1e-11 * (abs(tx) + abs(ty)) + 1e-13 * tz:
-                break  # g, dg are those of the previous iterate: 1e-11 relative
+            if smax <= EYRING_STEP * (abs(tx) + abs(ty)) + 1e-13 * tz:
+                break  # g, dg are those of the previous iterate (see EYRING_STEP)
     # density integrated from z_k to h (trapezoid; exact for a density uniform across the film)
     cum[nz - 1] = rho[nz - 1] * (1.0 - zq[nz - 1]) * hh
     for k in range(nz - 2, -1, -1):
