@@ -2,8 +2,8 @@
 # paper's coupled loop (§3, Fig. 10): LTCA under thermal EHL at the dynamic mesh force of each
 # phase, iterated with the dynamics to max|dF|/max|F| <= 1e-3 (docs/coupled-loop.md). The EHL
 # maps cover the sweep's speed range (built once, cached), at five speeds: with three, their
-# friction missed the self-check's 3 % between speeds (5.6 %, and 6.0 % after the build's
-# refinement of the loads, 28 min); with five it passes (0.10 % approach, 1.25 % friction). A
+# friction misses the self-check's 3 % between speeds (5.4-5.6 %; the build then adds the two
+# middle speeds itself, 33 min in all); with five it passes (0.10 % approach, 1.25 % friction). A
 # cold first build takes 24 min on two idle cores (126 map columns; measured 2026-12-16), the
 # sweep then 40 s; the isothermal model (--set mesh.local_contact=ehl) builds in minutes.
 base: paper_table1.yaml
