@@ -9,6 +9,7 @@ approach at vanishing entrainment speed tends to the dry (Hertz) approach.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -104,13 +105,18 @@ def test_ehl_local_approach_tends_to_dry_at_vanishing_speed(table1_path, index, 
     # Hertz's, so the local approach (elastic approach minus central film, Eq. 26) tends to
     # the dry approach. At 2% of the Table 1 speed (60 rpm) the film is 0.1-0.3% of the
     # approach; issue 12 asks for agreement within 3% (129^2: the thin film closes on 65^2).
+    # The multigrid converges slowly on such a thin film: at the path end under 20 kN the
+    # residual reaches its discretization target after 46 cycles on one machine and within the
+    # default 40 on another (floating-point detail), so 80 are allowed here; the answer is the
+    # same to six digits either way.
     path = table1_path
     speed = 60.0 * math.pi / 30.0
     v1 = tuple(path.pinion_rolling_velocity_per_unit_speed[index] * speed)
     v2 = tuple(path.face_gear_rolling_velocity_per_unit_speed[index] * speed)
     contact = Contact(load, path.radius_a[index], path.radius_b[index], v1, v2, STEEL, STEEL)
     lubricant = Lubricant(0.04, 2.2e-8, rheology="eyring")
-    sol = solve_contact(contact, lubricant, ehl_numerics(contact, lubricant, 129, False))
+    numerics = dataclasses.replace(ehl_numerics(contact, lubricant, 129, False), max_cycles=80)
+    sol = solve_contact(contact, lubricant, numerics)
     dry = solve_dry_contact(load, contact.radius_x, contact.radius_y, E_REDUCED, grid=65)
     assert sol.converged, sol.message
     local = sol.elastic_approach - sol.central_film_thickness
