@@ -14,6 +14,7 @@ arrays of the same shape, so a thermal model can call them per node and per film
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -28,7 +29,7 @@ DH_C2 = 1.7e-9  # Eq. 19 [1/Pa]
 DH_C3 = 0.00065  # Eq. 19 [1/K]
 
 
-def viscosity(lub: Lubricant, pressure, temperature=None) -> np.ndarray:
+def viscosity(lub: Lubricant, pressure, temperature=None, *, factor=None) -> np.ndarray:
     """Evaluate the viscosity eta(p, T) (paper Eq. 18 for Roelands).
 
     Parameters
@@ -38,6 +39,9 @@ def viscosity(lub: Lubricant, pressure, temperature=None) -> np.ndarray:
         Pressure [Pa] (negative values are treated as zero).
     temperature : array_like or None
         Temperature [K]; None means the ambient temperature.
+    factor : array_like, optional
+        :func:`temperature_factor` of the temperature, in place of ``temperature`` (a film
+        whose temperature stays fixed while its pressure is solved computes it once).
 
     Returns
     -------
@@ -45,23 +49,41 @@ def viscosity(lub: Lubricant, pressure, temperature=None) -> np.ndarray:
         Viscosity [Pa s].
     """
     p = np.maximum(np.asarray(pressure, dtype=np.float64), 0.0)
-    t0 = lub.ambient_temperature
+    if factor is None and temperature is not None:
+        factor = temperature_factor(lub, temperature)
     if lub.viscosity_model == "barus":
-        ln_eta = np.log(lub.viscosity) + lub.pressure_viscosity * p
-        if temperature is not None:
-            ln_eta = ln_eta - lub.temperature_viscosity * (np.asarray(temperature) - t0)
-        return np.exp(ln_eta)
-    a1 = np.log(lub.viscosity) + ROELANDS_VISCOSITY
-    z0 = lub.pressure_viscosity / (ROELANDS_PRESSURE * a1)
+        eta = lub.viscosity * np.exp(lub.pressure_viscosity * p)
+        return eta if factor is None else eta * factor
+    a1, z0, _s0 = _roelands_constants(lub)
     term = (1.0 + ROELANDS_PRESSURE * p) ** z0
-    if temperature is not None:
-        s0 = lub.temperature_viscosity * (t0 - ROELANDS_TEMPERATURE) / a1
-        t = np.asarray(temperature, dtype=np.float64)
-        term = term * ((t - ROELANDS_TEMPERATURE) / (t0 - ROELANDS_TEMPERATURE)) ** (-s0)
+    if factor is not None:
+        term = term * factor
     return lub.viscosity * np.exp(a1 * (term - 1.0))
 
 
-def viscosity_temperature_slope(lub: Lubricant, pressure, temperature) -> np.ndarray:
+def temperature_factor(lub: Lubricant, temperature) -> np.ndarray:
+    """The temperature's part of Eq. 18, which multiplies its pressure part [-].
+
+    Roelands: ln(eta/eta0) = A1 [-1 + (1 + A2 p)^z0 F], F = ((T - 138)/(T0 - 138))^-S0;
+    Barus: eta = eta0 exp(alpha p) F, F = exp(-beta (T - T0)). 1 at the ambient temperature.
+    """
+    t = np.asarray(temperature, dtype=np.float64)
+    t0 = lub.ambient_temperature
+    if lub.viscosity_model == "barus":
+        return np.exp(-lub.temperature_viscosity * (t - t0))
+    _a1, _z0, s0 = _roelands_constants(lub)
+    return ((t - ROELANDS_TEMPERATURE) / (t0 - ROELANDS_TEMPERATURE)) ** (-s0)
+
+
+def _roelands_constants(lub: Lubricant) -> tuple[float, float, float]:
+    """A1, z0 and S0 of Eq. 18 from eta0, alpha and beta at the ambient temperature."""
+    a1 = math.log(lub.viscosity) + ROELANDS_VISCOSITY
+    z0 = lub.pressure_viscosity / (ROELANDS_PRESSURE * a1)
+    s0 = lub.temperature_viscosity * (lub.ambient_temperature - ROELANDS_TEMPERATURE) / a1
+    return a1, z0, s0
+
+
+def viscosity_temperature_slope(lub: Lubricant, pressure, temperature, eta=None) -> np.ndarray:
     """Return -d ln(eta)/dT at (p, T) [1/K] (>= 0; Eq. 18 for Roelands, beta for Barus).
 
     Roelands: ln eta = ln eta0 + A1 [-1 + (1 + A2 p)^z0 ((T - 138)/(T0 - 138))^-S0], so
@@ -72,13 +94,16 @@ def viscosity_temperature_slope(lub: Lubricant, pressure, temperature) -> np.nda
     lub : Lubricant
     pressure, temperature : array_like
         Pressure [Pa] (negative values are treated as zero) and temperature [K].
+    eta : array_like, optional
+        The viscosity at (p, T) when the caller has it (:func:`viscosity`).
     """
     t = np.asarray(temperature, dtype=np.float64)
     if lub.viscosity_model == "barus":
         return np.broadcast_to(lub.temperature_viscosity, np.broadcast(pressure, t).shape)
-    a1 = np.log(lub.viscosity) + ROELANDS_VISCOSITY
-    s0 = lub.temperature_viscosity * (lub.ambient_temperature - ROELANDS_TEMPERATURE) / a1
-    ln_ratio = np.log(viscosity(lub, pressure, t) / lub.viscosity)
+    a1, _z0, s0 = _roelands_constants(lub)
+    if eta is None:
+        eta = viscosity(lub, pressure, t)
+    ln_ratio = np.log(eta / lub.viscosity)
     return s0 * (ln_ratio + a1) / (t - ROELANDS_TEMPERATURE)
 
 

@@ -85,6 +85,7 @@ from .rheology import (
     DH_C3,
     density,
     eyring_film_coefficients,
+    temperature_factor,
     viscosity,
     viscosity_temperature_slope,
 )
@@ -128,7 +129,10 @@ class ThermalFilm(IsothermalFilm):
 
     def __init__(self, lubricant, velocity_1, velocity_2, film_layers, temperature, shear=None):
         super().__init__(lubricant, velocity_1, velocity_2, film_layers)
-        self.temperature = np.ascontiguousarray(temperature, dtype=np.float64)
+        # a copy: the energy sweeps update their temperature field in place, and the viscosity
+        # factors below are computed once from this film's own temperature
+        self.temperature = np.array(temperature, dtype=np.float64, order="C")
+        self._factors: dict = {}  # grid shape -> temperature_factor of the layers
         if shear is not None:
             self._shear = shear  # Eyring surface-stress guesses shared across pressure solves
 
@@ -138,10 +142,15 @@ class ThermalFilm(IsothermalFilm):
         return self.temperature[:, ::sy, ::sx]
 
     def layer_properties(self, pressure):
+        """Viscosity and density of the layers at ``pressure``; the temperature's part of the
+        viscosity (fixed for this film) is computed once per grid."""
         t = self._temperature_on(pressure.shape)
+        factor = self._factors.get(pressure.shape)
+        if factor is None:
+            factor = self._factors[pressure.shape] = temperature_factor(self.lubricant, t)
         p = pressure[None, :, :]
         return (
-            np.ascontiguousarray(viscosity(self.lubricant, p, t)),
+            np.ascontiguousarray(viscosity(self.lubricant, p, factor=factor)),
             np.ascontiguousarray(density(self.lubricant, p, t)),
         )
 
@@ -200,7 +209,7 @@ def _film_fields(lub: Lubricant, p, h, gx, gy, tf, v1, v2, dx, dy, guess):
     heat = tx * dudz + ty * dvdz
     # heating sensitivity -d(heat)/dT >= 0 of the film sheared at its (fixed) sliding speed:
     # heat = tau du/dz, tau ~ eta (Newtonian) or tau0 asinh(eta du/dz / tau0) (Ree-Eyring)
-    dheat = heat * softening * viscosity_temperature_slope(lub, p[None], tf)
+    dheat = heat * softening * viscosity_temperature_slope(lub, p[None], tf, eta)
     dz = h / (nz - 1)
     u = np.empty_like(dudz)
     v = np.empty_like(dvdz)
