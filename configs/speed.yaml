@@ -3,8 +3,10 @@
 # phase, iterated with the dynamics to max|dF|/max|F| <= 1e-3 (docs/coupled-loop.md). The EHL
 # maps cover the sweep's speed range (built once, cached), at five speeds: with three, their
 # friction misses the self-check's 3 % between speeds (5.4-5.6 %; the build then adds the two
-# middle speeds itself, 33 min in all); with five it passes (0.10 % approach, 1.25 % friction). A
-# cold first build takes 24 min on two idle cores (126 map columns; measured 2026-12-16), the
+# middle speeds itself, 33 min in all); with five it passes (0.12 % approach, 2.5 % friction). A
+# cold first build takes 24-28 min on two idle cores (126 map columns; 1435 s measured
+# 2026-12-16, 1695 s on 2026-12-23 with the faster Eyring and viscosity kernels: the machine's
+# speed varies by more than the code's gain of ~8 %), the
 # sweep then 40 s; the isothermal model (--set mesh.local_contact=ehl) builds in minutes.
 base: paper_table1.yaml
 mesh:
