@@ -757,9 +757,10 @@ def build_response_map(
                 "error is the largest (leave-one-out errors %s), which refining the loads or "
                 "the speeds would not reduce", before, estimates,
             )  # fmt: skip
+        refined_axis = axis if axis in REFINABLE else None
         check.update(
-            refined=axis in REFINABLE,
-            refined_axis=axis if axis in REFINABLE else None,
+            refined=refined_axis is not None,
+            refined_axis=refined_axis,
             axis_errors=estimates,
             unrefined_errors=before,
         )
@@ -842,39 +843,34 @@ def leave_one_out_errors(rmap: ResponseMap) -> dict:
                 out = max(out, float(np.max(err[ok])) / CHECK_BOUNDS[q])
         return out
 
+    def without(x, values: dict, k: int, axis: int) -> dict:
+        """The smart variables at node k, from the spline of the other nodes along ``axis``
+        (not-a-knot cubic as MapInterpolant's, lower order where fewer nodes remain)."""
+        order = min(3, x.size - 2)
+        return {
+            v: make_interp_spline(
+                np.delete(x, k), np.delete(values[v], k, axis=axis), k=order, axis=axis
+            )(x[k])
+            for v in names
+        }
+
     out = {}
-    # loads and speeds: a spline along axis 1 / 2 of the smart variables
-    for axis, name, coord in ((1, "loads", interp.log_loads), (2, "speeds", interp.log_speeds)):
-        n = coord.size
-        if n <= 2:
-            out[name] = math.inf if n == 2 else 0.0
+    for axis, name, x in ((1, "loads", interp.log_loads), (2, "speeds", interp.log_speeds)):
+        if x.size <= 2:
+            out[name] = math.inf if x.size == 2 else 0.0
             continue
-        e = 0.0
-        for j in range(1, n - 1):
-            keep = np.arange(n) != j
-            predicted = {
-                v: make_interp_spline(
-                    coord[keep], np.compress(keep, smart[v], axis=axis), k=min(3, n - 2), axis=axis
-                )(coord[j])
-                for v in names
-            }
-            index = (slice(None), j, slice(None)) if axis == 1 else (slice(None), slice(None), j)
-            e = max(e, worst(predicted, index))
-        out[name] = e
-    # positions: per branch, a cubic spline in w
+        out[name] = max(
+            worst(without(x, smart, j, axis), (slice(None),) * axis + (j,))
+            for j in range(1, x.size - 1)
+        )
+    # positions: per branch, in w
     e = 0.0
     for side in (-1.0, 1.0):
         nodes = np.flatnonzero(interp._branch == side)
         nodes = nodes[np.argsort(interp._w[nodes])]
-        w = interp._w[nodes]
+        branch = {v: smart[v][nodes] for v in names}
         for k in range(1, nodes.size - 1):
-            keep = np.arange(nodes.size) != k
-            k_spline = min(3, int(keep.sum()) - 1)  # not-a-knot cubic, as MapInterpolant's
-            predicted = {
-                v: make_interp_spline(w[keep], smart[v][nodes[keep]], k=k_spline, axis=0)(w[k])
-                for v in names
-            }
-            e = max(e, worst(predicted, (nodes[k], slice(None), slice(None))))
+            e = max(e, worst(without(interp._w[nodes], branch, k, 0), (nodes[k],)))
     out["positions"] = e
     return {a: out[a] for a in ("positions", "loads", "speeds")}
 
@@ -887,8 +883,8 @@ def _refine(rmap, axis, spec, geometry, angles, pitch, lengths, columns, common,
     def refining(done, total, note):
         progress(done, total, f"refining the {axis}: {note}")
 
-    middle = np.sqrt((loads if axis == "loads" else speeds)[:-1]
-                     * (loads if axis == "loads" else speeds)[1:])  # fmt: skip
+    nodes = loads if axis == "loads" else speeds
+    middle = np.sqrt(nodes[:-1] * nodes[1:])
     extra, _, _ = _solve_columns(
         geometry, angles, pitch, middle if axis == "loads" else loads,
         middle if axis == "speeds" else speeds, np.empty((0, 3)), common, depths, jobs,

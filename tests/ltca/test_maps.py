@@ -448,7 +448,7 @@ def _wavy_along_the_path(load, speed, geometry):
     # friction oscillating with the slide-to-roll ratio of the position, nothing else
     u1, u2 = np.array(geometry["pinion"]), np.array(geometry["face_gear"])
     srr = np.linalg.norm(u1 - u2) / np.linalg.norm(u1 + u2)
-    return 0.03 * (1.0 + 0.5 * np.cos(40.0 * srr)) + 0.0 * load * speed
+    return 0.03 * (1.0 + 0.5 * np.cos(40.0 * srr))
 
 
 def test_a_check_the_positions_miss_refines_nothing(monkeypatch, caplog):
