@@ -248,6 +248,41 @@ def refined_state(solution: ContactSolution, grid: tuple[int, int]) -> dict:
     return out
 
 
+def _on_domain(field: np.ndarray, old, new) -> np.ndarray:
+    """A (ny, nx) nodal field over domain ``old`` interpolated bilinearly onto the same nodes
+    over domain ``new`` (Hertzian units); beyond the old domain its edge values continue."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    ny, nx = field.shape
+    axes = [(np.linspace(-d[2], d[2], ny), np.linspace(d[0], d[1], nx)) for d in (old, new)]
+    (y0, x0), (y1, x1) = axes
+    yy, xx = np.meshgrid(np.clip(y1, y0[0], y0[-1]), np.clip(x1, x0[0], x0[-1]), indexing="ij")
+    return RegularGridInterpolator((y0, x0), field)((yy, xx))
+
+
+def regridded_state(solution: ContactSolution, domain) -> dict:
+    """Warm-start state over ``domain`` from ``solution``, solved on the same grid over another
+    domain: the solver-frame pressure and, where thermal, the temperature columns interpolated
+    in Hertzian units (X = x/a, Y = y/b of each contact; a neighbouring load's pressure keeps
+    its shape there), H0 and frame kept.
+
+    The maps' columns need it: the automatic domain follows the film from load to load
+    (:func:`auto_domain`), and a warm start that had to match the domain exactly was lost at
+    most loads (the full multigrid start from the coarsest grid took 28% of an isothermal
+    map build)."""
+    st = solution.state
+    out = {k: st[k] for k in ("H0", "mirror", "transposed", "shape", "grid") if k in st}
+    old = st["domain"]
+    pressure = _on_domain(np.asarray(st["P"]), old, domain)
+    pressure[0, :] = pressure[-1, :] = pressure[:, 0] = pressure[:, -1] = 0.0  # P = 0 on the edge
+    out["P"] = pressure
+    out["domain"] = domain
+    column = st.get("temperature_column")
+    if column is not None:
+        out["temperature_column"] = np.stack([_on_domain(layer, old, domain) for layer in column])
+    return out
+
+
 def warm(solution: ContactSolution, state: dict) -> ContactSolution:
     """``solution`` carrying ``state`` as its warm start (the fields are not used)."""
     return replace(solution, state=state)

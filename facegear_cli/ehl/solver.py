@@ -316,6 +316,15 @@ def _solve_fixed(contact, lubricant, numerics, initial, film_factory, t_start):
     flow = abs(vm) > abs(um)
     oblique = abs(vm) > ALTERNATE_ABOVE * abs(um)
     grid = numerics.grid
+    if (
+        initial is not None
+        and isinstance(initial.state, dict)
+        and "domain" in initial.state
+        and initial.state.get("grid") == grid
+        and initial.state["domain"] != numerics.domain
+    ):
+        # a solution on the same grid over another domain (a neighbouring load of a map)
+        initial = auto.warm(initial, auto.regridded_state(initial, numerics.domain))
     in_frame = {
         flow: numerics,
         not flow: replace(numerics, grid=grid[::-1]) if isinstance(grid, tuple) else numerics,

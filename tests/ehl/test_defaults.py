@@ -161,6 +161,37 @@ def test_warm_start_keeps_the_automatic_grid_and_domain():
     assert warm.central_film_thickness == pytest.approx(cold_near.central_film_thickness, rel=5e-3)
 
 
+def test_warm_start_from_another_domain_lands_on_the_same_solution():
+    # the maps warm-start each load of a column from the lighter one, whose automatic domain
+    # differs (the inlet follows the film): the pressure is carried over in Hertzian units
+    # (auto.regridded_state, P = 0 on the new edge). Solved tightly, the warm start lands on
+    # the cold solution of the new domain (measured: 1e-9 relative; an edge left loaded gave
+    # another solution, -0.35% in elastic approach); at the default stop it is cheaper and its
+    # local approach (the maps' quantity) within 0.3% (measured: 17 against 25 work units,
+    # -0.07% against +0.03% of the cold start)
+    con, lub, _ = moes_contact(50.0, 10.0)
+    near = replace(con, load=1.45 * con.load)
+    lighter = solve_contact(con, lub, EhlNumerics(grid=65, domain=auto_domain(con, lub)))
+    domain = auto_domain(near, lub)
+    assert domain != lighter.domain
+    tight = EhlNumerics(grid=65, domain=domain, tolerance=1e-8, max_cycles=200)
+    ref = solve_contact(near, lub, tight)
+    again = solve_contact(near, lub, tight, initial=lighter)
+    assert ref.converged and again.converged, again.message
+    assert again.elastic_approach == pytest.approx(ref.elastic_approach, rel=1e-6)
+    assert again.central_film_thickness == pytest.approx(ref.central_film_thickness, rel=1e-6)
+
+    def local(s):
+        return s.elastic_approach - s.central_film_thickness
+
+    default = EhlNumerics(grid=65, domain=domain)
+    warm = solve_contact(near, lub, default, initial=lighter)
+    cold = solve_contact(near, lub, default)
+    assert warm.converged, warm.message
+    assert warm.work_units < cold.work_units
+    assert local(warm) == pytest.approx(local(ref), rel=3e-3)
+
+
 def test_nearly_hydrodynamic_contact_is_flagged():
     # Moes M = 20, L = 10 on an ellipse of R_y/R_x = 100: the film is ~20x the Hertzian
     # approach and asks for an inlet of ~30 semi-axes; the automatic domain stops at 8 and the
