@@ -46,6 +46,33 @@ class DryContactSolution:
     iterations: int
     residual: float
 
+    def at_load_ratio(self, ratio: float) -> DryContactSolution:
+        """The solution of the same contact under ``ratio`` times the load, by similarity.
+
+        Hertz's solution is self-similar in the load: with s = ratio^(1/3) the semi-axes, the
+        peak pressure and the coordinates scale with s, the approach with s^2 (Johnson 1985,
+        §4.2). The discrete problem of :func:`solve_dry_contact` is self-similar as
+        well, since its box spans a fixed number of Hertz semi-axes: the initial pressure
+        scales with s, gap and deformation with s^2, and every conjugate-gradient step of
+        Polonsky & Keer with them, so a direct solve at the new load repeats the same
+        iterates scaled, to rounding (tested). The map build solves one dry contact per
+        column of loads and scales it.
+        """
+        if not ratio > 0.0:
+            raise ValueError(f"ratio = {ratio!r}: must be > 0")
+        s = ratio ** (1.0 / 3.0)
+        return DryContactSolution(
+            approach=self.approach * s * s,
+            max_pressure=self.max_pressure * s,
+            semi_axes=(self.semi_axes[0] * s, self.semi_axes[1] * s),
+            x=self.x * s,
+            y=self.y * s,
+            pressure=self.pressure * s,
+            converged=self.converged,
+            iterations=self.iterations,
+            residual=self.residual,
+        )
+
 
 def _extent(coord: np.ndarray, profile: np.ndarray) -> float:
     """Half-extent of the loaded part of a centre line (p^2 linear in coord^2 at its edge)."""

@@ -33,16 +33,19 @@ two). Beyond the loads of the map the smart variables keep their end values (Her
 continuation); the LTCA flags loads outside the map.
 
 Build (:func:`build_response_map`): one task per (position, speed) column, the loads solved in
-ascending order, each EHL solve warm-started from the previous load; tasks run in parallel over
-``jobs`` (joblib). Self-check: ``N_CHECK`` direct solves at off-grid points (all axes between
-nodes) are compared with the interpolant; the errors (local approach relative to the elastic
-approach, since the local approach itself passes through zero where the film equals the elastic
-approach; friction relative) are stored with the map and reported. A miss refines once the
-axis, loads or speeds, whose leave-one-out error is the largest (:func:`leave_one_out_errors`:
-six random check points cannot say between which nodes the error lies; the map's own entries,
-each predicted without itself, can); where the positions rank worst nothing is refined. An
-entry whose solve does not converge (after a cold retry) is kept, flagged and listed by
-position, load and speed.
+ascending order, each EHL solve warm-started from the previous load (its pressure, and its
+temperatures where thermal, carried over onto this load's automatic domain in Hertzian units:
+:func:`facegear_cli.ehl.auto.regridded_state`; with the domain required to match, most loads started
+cold); the dry contact is solved at the first load and scaled to the others by Hertz similarity
+(exact for the discrete problem, ``DryContactSolution.at_load_ratio``); tasks run in parallel over
+``jobs`` (joblib). Self-check: ``N_CHECK`` direct solves at off-grid points (all axes between nodes)
+are compared with the interpolant; the errors (local approach relative to the elastic approach,
+since the local approach itself passes through zero where the film equals the elastic approach;
+friction relative) are stored with the map and reported. A miss refines once the axis, loads or
+speeds, whose leave-one-out error is the largest (:func:`leave_one_out_errors`: six random check
+points cannot say between which nodes the error lies; the map's own entries, each predicted without
+itself, can); where the positions rank worst nothing is refined. An entry whose solve does not
+converge (after a cold retry) is kept, flagged and listed by position, load and speed.
 
 The grid and domain of every EHL solve come from :func:`ehl_numerics` alone.
 """
@@ -250,6 +253,7 @@ class MapSpec:
                 "n_check": N_CHECK,
                 "check_positions": "spread",
                 "retry": "no cold retry above a failed load",
+                "warm_start": "previous load, regridded onto this load's domain",
                 "refinement": "loads, once",
                 "dry_grid": DRY_GRID,
                 "domain": DOMAIN_RULE,
@@ -545,11 +549,16 @@ def _dry_grid(grid: int | str) -> int:
     return AUTO_DRY_GRID if grid == AUTO else int(grid)
 
 
-def _dry_entry(contact: Contact, depths, grid: int | str) -> dict:
-    dry = solve_dry_contact(
-        contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus,
-        grid=_dry_grid(grid),
-    )  # fmt: skip
+def _dry_entry(contact: Contact, depths, grid: int | str, reference=None) -> dict:
+    """The dry contact of one entry: solved, or with ``reference`` = (solution, load) of the
+    same contact at another load, scaled from it (exact: ``DryContactSolution.at_load_ratio``)."""
+    if reference is None:
+        dry = solve_dry_contact(
+            contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus,
+            grid=_dry_grid(grid),
+        )  # fmt: skip
+    else:
+        dry = reference[0].at_load_ratio(contact.load / reference[1])
     return {
         "dry": dry,
         "dry_approach": dry.approach,
@@ -602,11 +611,13 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
     rows = []
     previous = None
     failed = False  # a lighter load of this column failed: a heavier one gets no cold retry
+    reference = None  # the column's dry contact at its first load, scaled to the others
     for load in loads:
         contact = _contact(geometry, float(load), speed, pinion, face_gear)
         if local_contact == "hertz":
-            dry = _dry_entry(contact, depths, grid)
+            dry = _dry_entry(contact, depths, grid, reference)
             sol = dry.pop("dry")
+            reference = reference or (sol, float(load))
             row = {
                 "elastic_approach": dry["dry_approach"],
                 "central_film": 0.0,
@@ -627,8 +638,9 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
                 **dry,
             }
         else:
-            dry = _dry_entry(contact, depths, DRY_GRID)
-            dry.pop("dry")
+            dry = _dry_entry(contact, depths, DRY_GRID, reference)
+            solved = dry.pop("dry")
+            reference = reference or (solved, float(load))
             previous, row = _ehl_entry(
                 contact,
                 lubricant,

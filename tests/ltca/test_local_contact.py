@@ -50,6 +50,28 @@ def test_dry_contact_matches_hertz(load, radius_x, radius_y):
     assert dry.pressure.sum() * area == pytest.approx(load, rel=1e-12)
 
 
+@pytest.mark.parametrize("ratio", [0.05, 0.7, 3.0])
+def test_dry_contact_scales_with_the_load_like_hertz(ratio):
+    # Hertz similarity (Johnson 1985 section 4.2: a, p_0 ~ F^1/3, approach ~ F^2/3) holds for the
+    # discrete problem too (its box spans fixed semi-axes): the scaled solution equals a direct
+    # solve at the new load to rounding, which is what lets the map build solve one dry contact
+    # per column. Tolerance 1e-9 relative (measured ~1e-13).
+    load, radius_x, radius_y = 2000.0, 0.012, 2.5
+    base = solve_dry_contact(load, radius_x, radius_y, E_REDUCED, grid=33)
+    direct = solve_dry_contact(ratio * load, radius_x, radius_y, E_REDUCED, grid=33)
+    scaled = base.at_load_ratio(ratio)
+    assert scaled.iterations == direct.iterations
+    assert scaled.approach == pytest.approx(direct.approach, rel=1e-9)
+    assert scaled.max_pressure == pytest.approx(direct.max_pressure, rel=1e-9)
+    assert scaled.semi_axes == pytest.approx(direct.semi_axes, rel=1e-9)
+    np.testing.assert_allclose(scaled.x, direct.x, rtol=1e-12)
+    np.testing.assert_allclose(
+        scaled.pressure, direct.pressure, rtol=1e-9, atol=1e-9 * direct.max_pressure
+    )
+    hz = hertz_scaling(ratio * load, radius_x, radius_y, E_REDUCED)
+    assert scaled.approach == pytest.approx(hz.approach, rel=1e-2)  # and it is still Hertz's
+
+
 def _hertz_field(load, radius_x, radius_y, nx=401, ny=2001):
     hz = hertz_scaling(load, radius_x, radius_y, E_REDUCED)
     x = np.linspace(-hz.a, hz.a, nx)
