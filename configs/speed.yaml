@@ -5,8 +5,8 @@
 # friction misses the self-check's 3 % between speeds (5.4-5.6 %; the build then adds the two
 # middle speeds itself, 33 min in all); with five it passes (0.12 % approach, 2.5 % friction). A
 # cold first build takes 24-28 min on two idle cores (126 map columns; 1435 s measured
-# 2026-12-16, 1695 s on 2026-12-23: the machine's speed varies by more than the code's gains), the
-# sweep then 40 s; the isothermal model (--set mesh.local_contact=ehl) builds in minutes.
+# 2026-12-16, 1695 s and 1623 s on 2026-12-23: the machine's speed varies by more than the
+# code's gains), the sweep then 40-55 s; the isothermal model (--set mesh.local_contact=ehl) builds in minutes.
 base: paper_table1.yaml
 mesh:
   source: ltca
