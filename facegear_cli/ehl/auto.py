@@ -50,7 +50,6 @@ import numpy as np
 
 from .hertz import hertz_scaling
 from .model import Contact, ContactSolution, Lubricant
-from .multigrid import prolong
 
 INLET_FACTOR = 10.0  # inlet length beyond the Hertz edge per H^(2/3) (measured, see above)
 INLET_MIN = 2.0  # shortest inlet [semi-axes]: the heavily loaded contacts
@@ -210,76 +209,60 @@ def grid_family(contact: Contact) -> list[tuple[int, int]]:
     return [(n, n if square else (n + 1) // 2) for n in FAMILY]
 
 
-def _refine(field: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """Bilinear interpolation of a (ny, nx) field onto ``shape`` (each side kept or doubled)."""
-    ny, nx = field.shape
-    if shape == (2 * ny - 1, 2 * nx - 1):
-        return prolong(field)
-    out = field
-    if shape[1] == 2 * nx - 1:
-        out = np.empty((ny, 2 * nx - 1))
-        out[:, ::2] = field
-        out[:, 1::2] = 0.5 * (field[:, :-1] + field[:, 1:])
-    if shape[0] == 2 * ny - 1:
-        rows = out
-        out = np.empty((2 * ny - 1, rows.shape[1]))
-        out[::2] = rows
-        out[1::2] = 0.5 * (rows[:-1] + rows[1:])
-    if out.shape != shape:
-        raise ValueError(f"cannot refine {field.shape} to {shape}")
+def _resample(field: np.ndarray, old, new, shape: tuple[int, int]) -> np.ndarray:
+    """Bilinear interpolation of nodal fields (..., ny, nx) over domain ``old`` onto ``shape``
+    = (ny', nx') nodes over domain ``new`` (Hertzian units); beyond the old domain the edge
+    values continue."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    def axes(domain, ny, nx):
+        x_in, x_out, y_half = domain
+        return np.linspace(-y_half, y_half, ny), np.linspace(x_in, x_out, nx)
+
+    y0, x0 = axes(old, *field.shape[-2:])
+    y1, x1 = axes(new, *shape)
+    yy, xx = np.meshgrid(np.clip(y1, y0[0], y0[-1]), np.clip(x1, x0[0], x0[-1]), indexing="ij")
+    values = np.moveaxis(np.asarray(field, dtype=np.float64), (-2, -1), (0, 1))
+    out = RegularGridInterpolator((y0, x0), values)((yy, xx))
+    return np.ascontiguousarray(np.moveaxis(out, (0, 1), (-2, -1)))
+
+
+def _moved_state(solution: ContactSolution, shape: tuple[int, int], domain) -> dict:
+    """Warm-start state on ``shape`` (solver frame) over ``domain`` from ``solution``'s: the
+    pressure (P = 0 on the edge) and, where thermal, the temperature columns interpolated
+    bilinearly in Hertzian units (:func:`_resample`); H0 and frame kept."""
+    st = solution.state
+    out = {k: st[k] for k in ("H0", "mirror", "transposed") if k in st}
+    pressure = _resample(st["P"], st["domain"], domain, shape)
+    pressure[0, :] = pressure[-1, :] = pressure[:, 0] = pressure[:, -1] = 0.0
+    out.update(P=pressure, shape=shape, domain=domain)
+    column = st.get("temperature_column")
+    if column is not None:
+        out["temperature_column"] = _resample(column, st["domain"], domain, shape)
     return out
 
 
 def refined_state(solution: ContactSolution, grid: tuple[int, int]) -> dict:
     """Warm-start state on ``grid`` (along, across; flow frame), the next grid of the family
-    after ``solution``'s: the solver-frame pressure and, where thermal, the temperature
-    columns interpolated bilinearly; H0, frame and domain kept."""
+    after ``solution``'s, over the same domain (:func:`_moved_state`)."""
     st = solution.state
-    out = {k: st[k] for k in ("H0", "domain", "mirror", "transposed") if k in st}
     old = st["grid"] if isinstance(st["grid"], tuple) else (st["grid"], st["grid"])
-    ny, nx = st["shape"]
     # the solution's own frame is the flow frame when its rows run across the flow
-    shape = (grid[1], grid[0]) if (ny, nx) == (old[1], old[0]) else (grid[0], grid[1])
-    out["P"] = _refine(np.asarray(st["P"]), shape)
-    out["shape"] = shape
-    column = st.get("temperature_column")
-    if column is not None:
-        out["temperature_column"] = np.stack([_refine(layer, shape) for layer in column])
-    return out
-
-
-def _on_domain(field: np.ndarray, old, new) -> np.ndarray:
-    """A (ny, nx) nodal field over domain ``old`` interpolated bilinearly onto the same nodes
-    over domain ``new`` (Hertzian units); beyond the old domain its edge values continue."""
-    from scipy.interpolate import RegularGridInterpolator
-
-    ny, nx = field.shape
-    axes = [(np.linspace(-d[2], d[2], ny), np.linspace(d[0], d[1], nx)) for d in (old, new)]
-    (y0, x0), (y1, x1) = axes
-    yy, xx = np.meshgrid(np.clip(y1, y0[0], y0[-1]), np.clip(x1, x0[0], x0[-1]), indexing="ij")
-    return RegularGridInterpolator((y0, x0), field)((yy, xx))
+    shape = (grid[1], grid[0]) if tuple(st["shape"]) == (old[1], old[0]) else (grid[0], grid[1])
+    return _moved_state(solution, shape, st["domain"])
 
 
 def regridded_state(solution: ContactSolution, domain) -> dict:
     """Warm-start state over ``domain`` from ``solution``, solved on the same grid over another
-    domain: the solver-frame pressure and, where thermal, the temperature columns interpolated
-    in Hertzian units (X = x/a, Y = y/b of each contact; a neighbouring load's pressure keeps
-    its shape there), H0 and frame kept.
+    domain (:func:`_moved_state`; in Hertzian units X = x/a, Y = y/b of each contact a
+    neighbouring load's pressure keeps its shape).
 
     The maps' columns need it: the automatic domain follows the film from load to load
     (:func:`auto_domain`), and a warm start that had to match the domain exactly was lost at
     most loads (the full multigrid start from the coarsest grid took 28% of an isothermal
     map build)."""
-    st = solution.state
-    out = {k: st[k] for k in ("H0", "mirror", "transposed", "shape", "grid") if k in st}
-    old = st["domain"]
-    pressure = _on_domain(np.asarray(st["P"]), old, domain)
-    pressure[0, :] = pressure[-1, :] = pressure[:, 0] = pressure[:, -1] = 0.0  # P = 0 on the edge
-    out["P"] = pressure
-    out["domain"] = domain
-    column = st.get("temperature_column")
-    if column is not None:
-        out["temperature_column"] = np.stack([_on_domain(layer, old, domain) for layer in column])
+    out = _moved_state(solution, tuple(solution.state["shape"]), domain)
+    out["grid"] = solution.state["grid"]
     return out
 
 

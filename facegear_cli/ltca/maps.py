@@ -549,9 +549,10 @@ def _dry_grid(grid: int | str) -> int:
     return AUTO_DRY_GRID if grid == AUTO else int(grid)
 
 
-def _dry_entry(contact: Contact, depths, grid: int | str, reference=None) -> dict:
-    """The dry contact of one entry: solved, or with ``reference`` = (solution, load) of the
-    same contact at another load, scaled from it (exact: ``DryContactSolution.at_load_ratio``)."""
+def _dry_entry(contact: Contact, depths, grid: int | str, reference=None):
+    """The dry contact of one entry and its map fields: solved, or with ``reference`` =
+    (solution, load) of the same contact at another load, scaled from it (exact:
+    ``DryContactSolution.at_load_ratio``)."""
     if reference is None:
         dry = solve_dry_contact(
             contact.load, contact.radius_x, contact.radius_y, contact.reduced_modulus,
@@ -559,8 +560,7 @@ def _dry_entry(contact: Contact, depths, grid: int | str, reference=None) -> dic
         )  # fmt: skip
     else:
         dry = reference[0].at_load_ratio(contact.load / reference[1])
-    return {
-        "dry": dry,
+    return dry, {
         "dry_approach": dry.approach,
         "dry_semi_axis_b": dry.semi_axes[1],
         "dry_centreline_pinion": _centreline(dry.x, dry.y, dry.pressure, depths, contact.body_1),
@@ -614,10 +614,10 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
     reference = None  # the column's dry contact at its first load, scaled to the others
     for load in loads:
         contact = _contact(geometry, float(load), speed, pinion, face_gear)
+        dry_grid = grid if local_contact == "hertz" else DRY_GRID
+        sol, dry = _dry_entry(contact, depths, dry_grid, reference)
+        reference = reference or (sol, float(load))
         if local_contact == "hertz":
-            dry = _dry_entry(contact, depths, grid, reference)
-            sol = dry.pop("dry")
-            reference = reference or (sol, float(load))
             row = {
                 "elastic_approach": dry["dry_approach"],
                 "central_film": 0.0,
@@ -638,9 +638,6 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
                 **dry,
             }
         else:
-            dry = _dry_entry(contact, depths, DRY_GRID, reference)
-            solved = dry.pop("dry")
-            reference = reference or (solved, float(load))
             previous, row = _ehl_entry(
                 contact,
                 lubricant,

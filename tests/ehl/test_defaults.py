@@ -165,7 +165,7 @@ def test_warm_start_from_another_domain_lands_on_the_same_solution():
     # the maps warm-start each load of a column from the lighter one, whose automatic domain
     # differs (the inlet follows the film): the pressure is carried over in Hertzian units
     # (auto.regridded_state, P = 0 on the new edge). Solved tightly, the warm start lands on
-    # the cold solution of the new domain (measured: 1e-9 relative; an edge left loaded gave
+    # the cold solution of the new domain (measured: equal to 7 digits; an edge left loaded gave
     # another solution, -0.35% in elastic approach); at the default stop it is cheaper and its
     # local approach (the maps' quantity) within 0.3% (measured: 17 against 25 work units,
     # -0.07% against +0.03% of the cold start)
