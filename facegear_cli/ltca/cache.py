@@ -142,14 +142,17 @@ def write_map(path: str | os.PathLike, rmap: ResponseMap) -> None:
         raise
 
 
-def read_map(path: str | os.PathLike, key: str) -> ResponseMap:
-    """Read and verify a map file; MapFileError if it is not the complete map of ``key``."""
+def read_map(path: str | os.PathLike, key: str | None = None) -> ResponseMap:
+    """Read and verify a map file; MapFileError if it is not the complete map of ``key``
+    (None: of the key the file names, for tools that compare map files)."""
     import h5py
 
     path = Path(path)
     try:
         with h5py.File(path, "r") as f:
             attrs = dict(f.attrs)
+            if key is None:
+                key = str(attrs.get("key", ""))
             if attrs.get("key") != key or int(attrs.get("schema", -1)) != SCHEMA:
                 raise MapFileError(f"{path}: holds another map (key or schema differs)")
             names = ["positions", "loads", "speeds", "depths", "converged"]

@@ -805,6 +805,60 @@ def refinement_hint(rmap: ResponseMap, axis_errors: dict | None = None) -> str:
     return "raise " + " / ".join(MAP_KEYS[a] for a in axes)
 
 
+def cross_check(rmap: ResponseMap, reference: ResponseMap) -> dict:
+    """The interpolant of ``rmap`` at the converged entries of ``reference``, each a direct solve.
+
+    ``reference`` is a map of the same drive and local model at other nodes (more positions,
+    loads or speeds): where its nodes are not ``rmap``'s, this measures ``rmap``'s
+    interpolation error at hundreds of points instead of the build's N_CHECK. Entries outside
+    ``rmap``'s load or speed range are skipped. Returns ``points`` (n, 3: angle [rad], load
+    [N], speed [rad/s]) and the errors there: ``local_approach`` relative to the elastic
+    approach (what the mesh compliance sees, as the self-check) and ``friction`` relative
+    (zeros for dry maps).
+    """
+    if rmap.local_contact != reference.local_contact:
+        raise ValueError(
+            f"local contact {rmap.local_contact!r} against {reference.local_contact!r}: "
+            "cross-check maps of one local model"
+        )
+    if not math.isclose(rmap.pitch_angle, reference.pitch_angle, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(
+            f"pitch angle {rmap.pitch_angle!r} against {reference.pitch_angle!r} rad: "
+            "the maps are of different contact paths"
+        )
+    interp = MapInterpolant(rmap)
+    dry = rmap.local_contact == "hertz"
+    points, err_approach, err_friction = [], [], []
+    for m, speed in enumerate(reference.speeds):
+        if not rmap.speeds[0] * (1 - 1e-12) <= speed <= rmap.speeds[-1] * (1 + 1e-12):
+            continue
+        for j, load in enumerate(reference.loads):
+            if not rmap.loads[0] * (1 - 1e-12) <= load <= rmap.loads[-1] * (1 + 1e-12):
+                continue
+            ok = reference.converged[:, j, m]
+            angles = reference.positions[ok]
+            got = interp.values(angles, np.full(angles.size, load), float(speed))
+            truth = {name: values[ok, j, m] for name, values in reference.fields.items()}
+            approach = truth["elastic_approach"] - truth["central_film"]
+            err_approach.append(
+                np.abs(got["elastic_approach"] - got["central_film"] - approach)
+                / np.abs(truth["elastic_approach"])
+            )
+            if dry:
+                err_friction.append(np.zeros(angles.size))
+            else:
+                friction = friction_coefficient(truth, load)
+                err_friction.append(np.abs(got["friction"] - friction) / np.abs(friction))
+            points.append(np.column_stack([angles, np.full((angles.size, 2), (load, speed))]))
+    if not points:
+        raise ValueError("no entry of the reference lies within the map's loads and speeds")
+    return {
+        "points": np.concatenate(points),
+        "local_approach": np.concatenate(err_approach),
+        "friction": np.concatenate(err_friction),
+    }
+
+
 def leave_one_out_errors(rmap: ResponseMap) -> dict:
     """Interpolation error along each axis of the map, estimated from its own entries.
 

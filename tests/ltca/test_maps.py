@@ -463,3 +463,74 @@ def test_a_check_the_positions_miss_refines_nothing(monkeypatch, caplog):
     assert rmap.loads.size == spec.loads.size and rmap.speeds.size == 3
     assert check["axis_errors"]["loads"] < 1e-6 and check["axis_errors"]["speeds"] < 1e-6
     assert "raise mesh.map_positions" in caplog.text
+
+
+# --------------------------------------------------------------------------------------------
+# Cross-check of a map against the entries of another (scripts/cross_check_maps.py)
+# --------------------------------------------------------------------------------------------
+def test_cross_check_of_a_map_against_itself_is_exact(monkeypatch):
+    from facegear_cli.ltca.maps import cross_check
+
+    _spec, rmap = _analytic_map(monkeypatch, _bump_in_speed, "mesh.map_speeds=3")
+    result = cross_check(rmap, rmap)
+    assert result["points"].shape == (rmap.converged.sum(), 3)
+    assert result["local_approach"].max() < 1e-12  # the splines pass through their nodes
+    assert result["friction"].max() < 1e-12
+
+
+def test_cross_check_measures_the_error_between_the_nodes(monkeypatch, tmp_path):
+    # a friction oscillating along the path: 8 positions miss it (their self-check fails), so
+    # at the entries of a 16-position map their interpolant is off by more than the bound;
+    # the approach does not depend on the position (exact); the reference's speeds beyond the
+    # coarse map's range are skipped, not extrapolated
+    from facegear_cli.ltca.maps import cross_check
+
+    wavy = ("mesh.map_speeds=3", "mesh.map_loads=5")
+    _spec, coarse = _analytic_map(monkeypatch, _wavy_along_the_path, *wavy, "mesh.map_positions=8")
+    _spec, fine = _analytic_map(
+        monkeypatch, _wavy_along_the_path, *wavy, "mesh.map_positions=16",
+        "mesh.map_speed_range_rpm=[1000, 27000]",
+    )  # fmt: skip
+    assert not coarse.check["passed"]
+    result = cross_check(coarse, fine)
+    inside = fine.speeds <= coarse.speeds[-1] * (1 + 1e-12)
+    assert 0 < inside.sum() < fine.speeds.size
+    assert result["points"].shape[0] == fine.positions.size * fine.loads.size * inside.sum()
+    assert result["friction"].max() > CHECK_BOUNDS["friction"]
+    assert result["local_approach"].max() < 1e-9
+    # and through the map files, as the script reads them (key taken from the file)
+    write_map(tmp_path / "coarse.h5", coarse)
+    again = cross_check(read_map(tmp_path / "coarse.h5"), fine)
+    np.testing.assert_array_equal(again["friction"], result["friction"])
+
+
+def test_cross_check_refuses_maps_of_another_local_model(monkeypatch):
+    import dataclasses
+
+    from facegear_cli.ltca.maps import cross_check
+
+    _spec, rmap = _analytic_map(monkeypatch, _bump_in_speed, "mesh.map_speeds=3")
+    dry = dataclasses.replace(rmap, local_contact="hertz")
+    with pytest.raises(ValueError, match="local contact"):
+        cross_check(rmap, dry)
+
+
+def test_cross_check_script_reads_two_map_files(monkeypatch, tmp_path, capsys):
+    import json
+
+    from tests.scripts.test_calibrate_paper import _load
+
+    script = _load("cross_check_maps")
+    _spec, coarse = _analytic_map(monkeypatch, _wavy_along_the_path, "mesh.map_positions=8")
+    _spec, fine = _analytic_map(monkeypatch, _wavy_along_the_path, "mesh.map_positions=16")
+    write_map(tmp_path / "coarse.h5", coarse)
+    write_map(tmp_path / "fine.h5", fine)
+    assert script.main([str(tmp_path / "coarse.h5"), str(tmp_path / "fine.h5")]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["entries"] == fine.converged.sum()
+    assert out["friction"]["max_pct"] > 100 * CHECK_BOUNDS["friction"]
+    # a file that is not a map: one line on stderr, exit 2
+    (tmp_path / "junk.h5").write_bytes(b"not hdf5")
+    assert script.main([str(tmp_path / "junk.h5"), str(tmp_path / "fine.h5")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "junk.h5" in err[0]
