@@ -3,8 +3,11 @@
 Figures (issue 13, DESIGN.md §6)
 -------------------------------
 ``cold_map_build_s``
-    Building the EHL response maps of the sweep in the parent, into an empty cache
-    (``mesh.source: ltca`` only; target <= 20 min for Fig. 11 with thermal EHL).
+    Building the EHL response maps of the sweep as its parent does (``prepare_mesh``: over the
+    sweep's speed range when speed is swept), into an empty cache (``mesh.source: ltca`` only;
+    target <= 20 min for Fig. 11 with thermal EHL); ``maps`` their cache statuses, and
+    ``map_builds_in_this_process`` the builds in all (equal to the maps built: the timed
+    sweeps read them).
 ``warm_sweep_s``
     ``{"1": t1, "2": t2}``: the sweep with one and with two workers, maps warm, kernels compiled
     (a warm-up sweep runs first); ``speedup_2_workers`` = t1 / t2 (target >= 1.7).
@@ -44,7 +47,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from facegear_cli.config import load_config  # noqa: E402
 from facegear_cli.io.sweep_file import read_sweep  # noqa: E402
-from facegear_cli.sweep.runner import plan_sweep, run_sweep  # noqa: E402
+from facegear_cli.ltca.cache import STATS  # noqa: E402
+from facegear_cli.sweep.runner import plan_sweep, prepare_mesh, run_sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG11_POINTS = 161
@@ -125,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
     opts = parser.parse_args(argv)
     load_start = os.getloadavg()
+    builds_before = STATS["built"]
     out: dict = {"benchmark": "sweep", "config": str(opts.config), "points": opts.points}
     config = load_config(opts.config, [*opts.sets, f"sweep.points={opts.points}"])
     out["mesh_source"] = config.mesh.source
@@ -133,10 +138,10 @@ def main(argv: list[str] | None = None) -> int:
     cache = opts.cache or work / "cache"
     os.environ["FACEGEAR_CACHE"] = str(cache)  # workers inherit it
     if config.mesh.source == "ltca":
-        from facegear_cli.ltca import ltca_problem
-
+        # the maps the sweep itself uses (over the sweep's speed range when speed is swept),
+        # built as the sweep's parent builds them
         start = time.perf_counter()
-        ltca_problem(config, jobs=opts.jobs, cache_dir=cache)
+        out["maps"] = prepare_mesh(plan_sweep(config), jobs=opts.jobs)
         out["cold_map_build_s"] = round(time.perf_counter() - start, 2)
         out["cache"] = "given" if opts.cache else "cold"
 
@@ -176,6 +181,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{max(2, opts.points // 2)}_points": round(peak_half, 1),
         f"{opts.points}_points": round(peak_all, 1),
     }
+    # the timed sweeps must have read the maps, never built them
+    out["map_builds_in_this_process"] = STATS["built"] - builds_before
     out["loadavg_start"] = [round(v, 2) for v in load_start]
     out["loadavg_end"] = [round(v, 2) for v in os.getloadavg()]
     out["machine"] = _machine()

@@ -34,6 +34,23 @@ def test_bench_sweep_prints_one_json_line(capsys):
     assert all(v > 0 for v in out["peak_rss_worker_mib"].values())
 
 
+@pytest.mark.slow
+def test_bench_sweep_times_the_maps_the_sweep_uses(capsys, tmp_path):
+    # the cold build is of the sweep's own maps (over its speed range): the timed sweeps then
+    # only read them, so this process builds exactly the maps the build reported
+    from tests.sweep.test_coupled_ltca import LTCA
+
+    bench = _load("bench_sweep")
+    args = ["--points", "2", "--skip-one-worker", "--cache", str(tmp_path / "cache")]
+    args += ["--config", str(CONFIGS / "speed.yaml")]
+    assert bench.main(args + [f"--set={s}" for s in LTCA]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["mesh_source"] == "ltca"
+    assert out["maps"] == ["built"]
+    assert out["map_builds_in_this_process"] == 1
+    assert out["cold_map_build_s"] > 0
+
+
 def test_compare_report_has_every_table(tmp_path):
     from facegear_cli.config import load_config
     from facegear_cli.sweep.runner import plan_sweep, run_sweep
