@@ -4,7 +4,7 @@
 # maps cover the sweep's speed range (built once, cached), at five speeds: with three, their
 # friction misses the self-check's 3 % between speeds (5.4-5.6 %; the build then adds the two
 # middle speeds itself, 33 min in all); with five it passes. Along the path 18 positions (the
-# default is 24): interpolated at the 1440 entries of a 24-position map (each a direct solve,
+# default is 24): interpolated at the 1439 converged entries of a 24-position map (direct solves,
 # scripts/cross_check_maps.py) the 18-position map is off by at most 0.69 % in local approach
 # (p99 0.31 %) and in friction by 0.90 % at the 99th percentile, at most 1.3 % except at
 # 1010 N and 9000 rpm (1.8-4.5 %: the map's one unconverged entry is there, filled from its
