@@ -150,6 +150,20 @@ def friction_coefficient(values: dict, loads) -> np.ndarray:
     return (t1 + t2) / (2.0 * np.asarray(loads, dtype=np.float64))
 
 
+def check_errors(approach, friction, true_approach, true_elastic, true_friction, dry: bool):
+    """The self-check's error measures at points: interpolated (``approach``, ``friction``)
+    against solved (``true_*``) values. The local approach relative to the elastic approach
+    (the local approach itself passes through zero where the film equals the elastic approach),
+    the friction relative (zeros for a dry map). Used by the build's self-check, the
+    leave-one-out estimate and :func:`cross_check`."""
+    err_approach = np.abs(approach - true_approach) / np.maximum(np.abs(true_elastic), 1e-300)
+    if dry:
+        err_friction = np.zeros(np.shape(err_approach))
+    else:
+        err_friction = np.abs(friction - true_friction) / np.maximum(np.abs(true_friction), 1e-300)
+    return {"local_approach": err_approach, "friction": err_friction}
+
+
 def to_smart(name: str, values: np.ndarray, loads: np.ndarray) -> np.ndarray:
     """Smart variable of ``name`` from physical values; ``loads`` broadcast against ``values``."""
     if name in _LOG:
@@ -612,9 +626,9 @@ def solve_column(geometry, loads, speed, pinion, face_gear, lubricant, local_con
     previous = None
     failed = False  # a lighter load of this column failed: a heavier one gets no cold retry
     reference = None  # the column's dry contact at its first load, scaled to the others
+    dry_grid = grid if local_contact == "hertz" else DRY_GRID
     for load in loads:
         contact = _contact(geometry, float(load), speed, pinion, face_gear)
-        dry_grid = grid if local_contact == "hertz" else DRY_GRID
         sol, dry = _dry_entry(contact, depths, dry_grid, reference)
         reference = reference or (sol, float(load))
         if local_contact == "hertz":
@@ -828,34 +842,37 @@ def cross_check(rmap: ResponseMap, reference: ResponseMap) -> dict:
         )
     interp = MapInterpolant(rmap)
     dry = rmap.local_contact == "hertz"
-    points, err_approach, err_friction = [], [], []
-    for m, speed in enumerate(reference.speeds):
-        if not rmap.speeds[0] * (1 - 1e-12) <= speed <= rmap.speeds[-1] * (1 + 1e-12):
+
+    def inside(values, nodes):
+        return (values >= nodes[0] * (1 - 1e-12)) & (values <= nodes[-1] * (1 + 1e-12))
+
+    loads_inside = inside(reference.loads, rmap.loads)
+    points, errors = [], []
+    for m in np.flatnonzero(inside(reference.speeds, rmap.speeds)):
+        i, j = np.nonzero(reference.converged[:, :, m] & loads_inside[None, :])
+        if i.size == 0:
             continue
-        for j, load in enumerate(reference.loads):
-            if not rmap.loads[0] * (1 - 1e-12) <= load <= rmap.loads[-1] * (1 + 1e-12):
-                continue
-            ok = reference.converged[:, j, m]
-            angles = reference.positions[ok]
-            got = interp.values(angles, np.full(angles.size, load), float(speed))
-            truth = {name: values[ok, j, m] for name, values in reference.fields.items()}
-            approach = truth["elastic_approach"] - truth["central_film"]
-            err_approach.append(
-                np.abs(got["elastic_approach"] - got["central_film"] - approach)
-                / np.abs(truth["elastic_approach"])
+        speed = float(reference.speeds[m])
+        angles, loads = reference.positions[i], reference.loads[j]
+        got = interp.values(angles, loads, speed)
+        truth = {name: reference.fields[name][i, j, m] for name in SCALAR_FIELDS}
+        elastic = truth["elastic_approach"]
+        errors.append(
+            check_errors(
+                got["elastic_approach"] - got["central_film"],
+                got["friction"],
+                elastic - truth["central_film"],
+                elastic,
+                friction_coefficient(truth, loads),
+                dry,
             )
-            if dry:
-                err_friction.append(np.zeros(angles.size))
-            else:
-                friction = friction_coefficient(truth, load)
-                err_friction.append(np.abs(got["friction"] - friction) / np.abs(friction))
-            points.append(np.column_stack([angles, np.full((angles.size, 2), (load, speed))]))
+        )
+        points.append(np.column_stack([angles, loads, np.full(i.size, speed)]))
     if not points:
         raise ValueError("no entry of the reference lies within the map's loads and speeds")
     return {
         "points": np.concatenate(points),
-        "local_approach": np.concatenate(err_approach),
-        "friction": np.concatenate(err_friction),
+        **{name: np.concatenate([e[name] for e in errors]) for name in errors[0]},
     }
 
 
@@ -878,31 +895,24 @@ def leave_one_out_errors(rmap: ResponseMap) -> dict:
         n for n in SCALAR_FIELDS if "traction" in n
     )
     loads = rmap.loads[None, :, None]
-    truth = {
-        "local_approach": rmap.fields["elastic_approach"] - rmap.fields["central_film"],
-        "friction": friction_coefficient(rmap.fields, loads),
-    }
-    scale = {
-        "local_approach": np.abs(rmap.fields["elastic_approach"]),
-        "friction": np.abs(truth["friction"]),
-    }
+    elastic = rmap.fields["elastic_approach"]
+    approach = elastic - rmap.fields["central_film"]
+    friction = friction_coefficient(rmap.fields, loads)
     dry = rmap.local_contact == "hertz"
     entry_loads = np.broadcast_to(loads, rmap.converged.shape)
 
     def worst(predicted: dict, index) -> float:
+        ok = rmap.converged[index]
+        if not ok.any():
+            return 0.0
         f = entry_loads[index]
         values = {v: from_smart(v, predicted[v], f) for v in names}
-        got = {
-            "local_approach": values["elastic_approach"] - values["central_film"],
-            "friction": friction_coefficient(values, f),
-        }
-        ok = rmap.converged[index]
-        out = 0.0
-        for q in ("local_approach",) + (() if dry else ("friction",)):
-            err = np.abs(got[q] - truth[q][index]) / np.maximum(scale[q][index], 1e-300)
-            if ok.any():
-                out = max(out, float(np.max(err[ok])) / CHECK_BOUNDS[q])
-        return out
+        errors = check_errors(
+            values["elastic_approach"] - values["central_film"],
+            friction_coefficient(values, f),
+            approach[index], elastic[index], friction[index], dry,
+        )  # fmt: skip
+        return max(float(np.max(err[ok])) / CHECK_BOUNDS[q] for q, err in errors.items())
 
     def without(x, values: dict, k: int, axis: int) -> dict:
         """The smart variables at node k, from the spline of the other nodes along ``axis``
@@ -1049,15 +1059,13 @@ def _self_check(rmap: ResponseMap, points, direct, converged) -> dict:
         v = interp.values([angle], [load], speed)
         got[k, 0] = v["elastic_approach"][0] - v["central_film"][0]
         got[k, 1] = v["friction"][0]
-    err_approach = np.abs(got[:, 0] - direct[:, 0]) / np.abs(direct[:, 1])
-    if rmap.local_contact == "hertz":
-        err_friction = np.zeros(len(points))
-    else:
-        err_friction = np.abs(got[:, 1] - direct[:, 2]) / np.abs(direct[:, 2])
     errors = {
-        "local_approach": float(np.max(err_approach)),
-        "friction": float(np.max(err_friction)),
-    }
+        name: float(np.max(err))
+        for name, err in check_errors(
+            got[:, 0], got[:, 1], direct[:, 0], direct[:, 1], direct[:, 2],
+            rmap.local_contact == "hertz",
+        ).items()
+    }  # fmt: skip
     passed = bool(
         errors["local_approach"] <= CHECK_BOUNDS["local_approach"]
         and errors["friction"] <= CHECK_BOUNDS["friction"]
