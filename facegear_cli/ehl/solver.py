@@ -352,7 +352,10 @@ def _solve_fixed(contact, lubricant, numerics, initial, film_factory, t_start):
             not transpose,
         )
         total = sol.work_units + other.work_units
-        sol = replace(other if other.converged else sol, work_units=total)
+        # neither converged: the iterate nearer to the discrete solution (the first frame's
+        # attempt is capped at FIRST_FRAME_CYCLES)
+        nearer = other.converged or other.residual < sol.residual
+        sol = replace(other if nearer else sol, work_units=total)
     state = {**sol.state, "grid": numerics.grid, "domain": numerics.domain}
     return replace(sol, domain=numerics.domain, grids=(numerics.shape,), state=state)
 
@@ -480,6 +483,11 @@ def _solve_frame(contact, lubricant, numerics, initial, t_start, factory, retry=
         if second.converged:
             prob = cautious
             note = " on a second attempt with a wider Jacobi zone"
+            result = replace(second, work_units=total, note=note)
+        elif second.residual < result.residual:
+            # neither met its target: report the iterate nearer to the discrete solution
+            prob = cautious
+            note = "; the second attempt with a wider Jacobi zone got nearer, not converged"
             result = replace(second, work_units=total, note=note)
         else:
             note = "; a second attempt with a wider Jacobi zone failed too"

@@ -169,6 +169,26 @@ def test_failed_solve_is_retried_with_the_wider_jacobi_zone():
 
 
 @pytest.mark.slow
+def test_failed_solve_reports_the_attempt_nearer_to_the_discrete_solution():
+    # Moes M = 3000, L = 20 on an ellipse of R_y/R_x = 300, 257 x 129, asked for 1e-6: the first
+    # attempt stalls with its rows oscillating (pressure correction 3.5-4.1e-4 from cycle 10 on),
+    # the retry with the wider Jacobi zone falls steadily (measured 6.5e-4 -> 1e-5 in 60 cycles,
+    # 2.9e-6 in 100, central film 1.6214e-6 m) but not to 1e-6. The solve used to report the
+    # first attempt's iterate (film +2.3%): the validation's reference of this contact was then
+    # 10% off and the defaults looked 9.9% wrong (they are 1.1% from the reference).
+    con, lub, _ = moes_contact(3000.0, 20.0, ratio=300.0)
+    num = EhlNumerics(
+        grid=(257, 129), domain=(-5.45, 5.45 / 3.0, 3.67), tolerance=1e-6, max_cycles=30
+    )
+    sol = solve_contact(con, lub, num)
+    assert not sol.converged
+    assert "got nearer" in sol.message
+    assert sol.residual < 1.5e-4  # the first attempt's iterate stands at 3.5e-4 or more
+    # the discrete solution: 1.6214e-6 m at 2.9e-6 after 100 cycles of the retry
+    assert sol.central_film_thickness == pytest.approx(1.6214e-6, rel=0.005)
+
+
+@pytest.mark.slow
 def test_slow_plain_relaxation_is_not_cut_off():
     # Moes M = 1000, L = 20 on 513^2: every coarse level is dropped by cycle 13 and plain
     # relaxation then lowers the pressure correction by 1-4% a cycle while the flux residual
