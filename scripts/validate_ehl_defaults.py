@@ -14,9 +14,10 @@ from that grid and the next coarser one. Target: |error| <= 3%.
 200) and the compact R_y/R_x = 10 contact (15/150 mm, 9000 N, p_H = 2.5 GPa), slide-to-roll
 0.13, entrainment at 0, 45 and 90 degrees off the minor axis: the change of the central film
 in the last refinement step of the defaults (from the previous grid of the family to the one
-they ended on, 3x the estimate) and, where they ended below 513 nodes along the flow, from
-their grid to the next finer one (same domain); next to the change from 129^2 to 257^2 on
-square cells (same domain). Target: < 3%.
+they ended on, 3x the estimate) and from their grid to the next finer one (same domain,
+warm-started; beyond the family's 513 nodes along the flow 1025 along and as many across as
+before, with its converged flag: on the compact contact only 90 degrees converges there); next
+to the change from 129^2 to 257^2 on square cells (same domain). Target: < 3%.
 
 ``--thermal``: the thermal robustness table of tests/ehl/test_thermal_sliding.py in full
 (2, 6, 10 kN x slide-to-roll -1.5 ... 1.5 at 8 m/s on 65^2 and 129^2): converged, outer
@@ -36,7 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from facegear_cli.ehl import EhlNumerics, solve_contact  # noqa: E402
+from facegear_cli.ehl import EhlNumerics, auto, solve_contact  # noqa: E402
 from tests.ehl.conftest import (  # noqa: E402
     moes_contact,
     surface_velocities,
@@ -128,13 +129,13 @@ def oblique_table() -> dict:
             sol = solve_contact(con, lub)
             runtime = time.perf_counter() - t
             along, across = sol.grids[-1]
-            change_next = None
-            if along < 513:  # the next grid of the family (the automatic grids end at 513)
-                finer = EhlNumerics(grid=(2 * along - 1, 2 * across - 1), domain=sol.domain)
-                fine = solve_contact(con, lub, finer)
-                change_next = round(
-                    abs(fine.central_film_thickness / sol.central_film_thickness - 1.0), 4
-                )
+            # the next finer grid (same domain; beyond the family's 513 along the flow, 1025
+            # along and as many across), warm-started from the automatic solution
+            shape = (2 * along - 1, 2 * across - 1) if along < 513 else (2 * along - 1, across)
+            start = auto.warm(sol, auto.refined_state(sol, shape))
+            finer = EhlNumerics(grid=shape, domain=sol.domain)
+            fine = solve_contact(con, lub, finer, initial=start)
+            change_next = abs(fine.central_film_thickness / sol.central_film_thickness - 1.0)
             square = [
                 solve_contact(con, lub, EhlNumerics(grid=n, domain=sol.domain, tolerance=1e-5))
                 for n in (129, 257)
@@ -147,7 +148,9 @@ def oblique_table() -> dict:
                     "grid": [along, across],
                     "estimate": round(sol.discretization_error_estimate, 4),
                     "change_last_refinement": round(3.0 * sol.discretization_error_estimate, 4),
-                    "change_to_next_grid": change_next,
+                    "next_grid": list(shape),
+                    "change_to_next_grid": round(change_next, 4),
+                    "next_grid_converged": fine.converged,
                     "square_change_129_257": round(abs(h[1] / h[0] - 1.0), 4),
                     "converged": sol.converged,
                     "runtime_s": round(runtime, 2),

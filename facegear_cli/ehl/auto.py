@@ -27,9 +27,10 @@ Grid family (:func:`grid_family`). Rectangular cells that follow the flow: nodes
 65, 129, 257, 513 and across it half as many (33 ... 257) where the flow runs within 30 degrees
 of the flow-frame x axis in Hertzian units (it always does for the gear contacts: a long
 ellipse turns any entrainment towards its minor axis), square otherwise. A grid of 1025 nodes
-along the flow was tried and left out: the compact 2.5 GPa ellipse at 45 degrees, the one case
-of scripts/validate_ehl_defaults.py that ends above film_accuracy on 513 x 257 (2.5%), did not
-converge on 1025 x 257 in 1000 work units (9 minutes). The central film is
+along the flow was tried and left out: no case of scripts/validate_ehl_defaults.py ends above
+film_accuracy on 513 x 257 (the compact 2.5 GPa ellipse at 45 degrees did, 2.5%, while its
+solves left their own frame, solver.CAPPED_ABOVE; now 0.4%), and on that ellipse 1025 x 257
+converges only at 90 degrees (at 0 and 45 degrees not in 5 and 40 cycles). The central film is
 set by the resolution along the flow, the side lobes by the one across it: measured with a
 tight tolerance, halving the nodes across changed the central film by < 0.02% (Table 1
 compact contact at 0 degrees, 257 along; Moes M = 1000, L = 0, 257 and 513 along) while

@@ -8,10 +8,12 @@ The multigrid machinery (levels, FAS cycles, line relaxation, convergence measur
   lie along the main flow), mirrored so that both components are >= 0, and the result mapped
   back; where the flow turns across the x lines (|v_m| > 0.5 |u_m|) or the grid is finer along
   y (a > 1.5 b, strong Poiseuille coupling across the lines) the relaxation adds y-line sweeps;
-* attempts: where the solve in the chosen frame stalls (FIRST_FRAME_CYCLES) for entrainment
-  beyond 27 degrees, it is repeated in the other frame and the converged one is returned (work
-  units of both reported); a failed solve is repeated once with a cautious relaxation
-  (:func:`_solve_frame`);
+* attempts: where the solve in the chosen frame fails for entrainment beyond 27 degrees
+  (capped at FIRST_FRAME_CYCLES unless the flow runs near that frame's x in Hertzian units,
+  CAPPED_ABOVE), it is repeated in the other frame and the converged one, or the one nearer
+  to the discrete solution, is returned (work units of both reported); a failed solve is
+  repeated once with a cautious relaxation, and where neither attempt converges the nearer is
+  returned (:func:`_solve_frame`);
 * stopping: by default at discretization accuracy, when the residual is below half the
   fine-grid truncation error estimated from the FAS relative truncation error tau_h^2h
   (``multigrid.truncation_error``) and the load error below 1e-3; an explicit ``tolerance``
@@ -73,6 +75,15 @@ RELAX_PROGRESS = 0.99  # ... nor the best pressure correction by 1%
 ALTERNATE_ABOVE = 0.5  # y-line sweeps as well once |v_m| > 0.5 |u_m| (entrainment > 27 deg)
 
 ALTERNATE_KAPPA = 1.5  # ... and when the grid spacing along y is the finer one (a > 1.5 b)
+
+# An oblique solve (|v_m| > 0.5 |u_m|) tries both frames; the first is capped at
+# FIRST_FRAME_CYCLES unless it is the flow frame and the flow runs within 27 degrees of its x
+# axis in Hertzian units (X = x/a, Y = y/b; tan <= 0.5), where the discrete operator sees it:
+# a long ellipse at 45 degrees (the flow 13 degrees off x in Hertzian units) left its own frame
+# after 12 cycles of steady progress for the other one, whose solve stopped far from the
+# discrete solution (R_y/R_x = 10, 2.5 GPa, 257 x 129: -3.7%; it converges in 14 cycles in
+# its own frame), and the refinement then compared grids solved in different frames.
+CAPPED_ABOVE = 0.5
 
 DISCRETIZATION_FRACTION = 0.5  # residual target: this fraction of the truncation error
 
@@ -315,6 +326,8 @@ def _solve_fixed(contact, lubricant, numerics, initial, film_factory, t_start):
     um, vm = contact.entrainment_velocity
     flow = abs(vm) > abs(um)
     oblique = abs(vm) > ALTERNATE_ABOVE * abs(um)
+    # the flow frame sees the flow near its x axis in Hertzian units (a long ellipse turns it)
+    natural = math.tan(auto.flow_frame(contact).angle) <= CAPPED_ABOVE
     grid = numerics.grid
     if (
         initial is not None
@@ -333,7 +346,7 @@ def _solve_fixed(contact, lubricant, numerics, initial, film_factory, t_start):
     if oblique and initial is not None and isinstance(initial.state, dict):
         transpose = bool(initial.state.get("transposed", False))
     first = in_frame[transpose]
-    if oblique and not numerics.thermal:
+    if oblique and not numerics.thermal and not (natural and transpose == flow):
         first = replace(first, max_cycles=min(numerics.max_cycles, FIRST_FRAME_CYCLES))
     sol = _solve_oriented(
         contact, lubricant, first, initial, film_factory, t_start, transpose, retry=not oblique
