@@ -328,6 +328,7 @@ class Memo:
         self.path, self.context = path, context
         self.entries: dict[str, dict] = {}
         self.spent = 0.0
+        self.exhausted = False  # a generation did not fit the budget (search's mapper)
         if path.exists():
             for line in path.read_text().splitlines():
                 try:
@@ -385,6 +386,18 @@ def defaults(sets: list[str]) -> np.ndarray:
     return np.asarray(unit)
 
 
+def generation_fits(spent: float, evaluated: int, todo: int, budget: float) -> bool:
+    """True when ``todo`` new evaluations fit the ``budget`` [s] after ``spent`` [s] on
+    ``evaluated`` ones, at their mean cost: a generation is evaluated whole or not at all, so
+    testing only ``spent < budget`` before it overran the budget by up to one generation
+    (132 min for a 120-min budget, 2026-12-24). Without a cost yet, only ``spent < budget``."""
+    if todo == 0:
+        return True
+    if evaluated == 0:
+        return spent < budget
+    return spent + todo * spent / evaluated <= budget
+
+
 def search(opts, sets: list[str], memo: Memo, budget_minutes: float, init=None) -> dict:
     """Differential evolution over the unit cube, memoised, within ``budget_minutes``.
 
@@ -405,10 +418,13 @@ def search(opts, sets: list[str], memo: Memo, budget_minutes: float, init=None) 
             entry = memo.entries.get(memo.key(unit))
             if entry is not None:
                 energies[i] = entry["objective"]
-            elif memo.spent < budget:
-                todo.append(i)
             else:
+                todo.append(i)
+        if not generation_fits(memo.spent, len(memo.entries), len(todo), budget):
+            for i in todo:
                 energies[i] = 2.0  # out of budget: the callback stops DE after this generation
+            todo = []
+            memo.exhausted = True
         if todo:
             start = time.perf_counter()
             results = pool(
@@ -427,7 +443,7 @@ def search(opts, sets: list[str], memo: Memo, budget_minutes: float, init=None) 
             f"generation done: best objective {best['objective']:.3f} "
             f"{best['scores']}, {memo.spent / 60:.1f} of {budget_minutes:g} min spent"
         )
-        return memo.spent >= budget
+        return memo.spent >= budget or memo.exhausted
 
     extra = {"init": init} if init is not None else {"init": "latinhypercube", "x0": defaults(sets)}
     if memo.spent < budget:

@@ -75,6 +75,15 @@ def test_coarse_sweeps_put_points_in_every_window(cal, study):
     assert config.dynamics.transient_periods == 400
 
 
+def test_a_generation_is_evaluated_only_when_it_fits_the_budget(cal):
+    # 40 evaluations took 400 s: 40 more cost about 400 s, so they fit 800 s and not 799 s
+    assert cal.generation_fits(400.0, 40, 40, 800.0)
+    assert not cal.generation_fits(400.0, 40, 40, 799.0)
+    assert cal.generation_fits(400.0, 40, 0, 100.0)  # a generation replayed from the memo
+    assert cal.generation_fits(0.0, 0, 40, 1.0)  # no cost known yet: the first one runs
+    assert not cal.generation_fits(5.0, 0, 40, 1.0)
+
+
 @pytest.mark.slow
 def test_search_resumes_from_its_memo_and_writes_the_calibrated_config(cal, tmp_path, capsys):
     args = [
