@@ -328,7 +328,6 @@ class Memo:
         self.path, self.context = path, context
         self.entries: dict[str, dict] = {}
         self.spent = 0.0
-        self.exhausted = False  # a generation did not fit the budget (search's mapper)
         if path.exists():
             for line in path.read_text().splitlines():
                 try:
@@ -409,8 +408,10 @@ def search(opts, sets: list[str], memo: Memo, budget_minutes: float, init=None) 
 
     budget = 60.0 * budget_minutes
     pool = Parallel(n_jobs=opts.jobs, backend="loky")
+    exhausted = False  # a generation did not fit the budget: DE stops after it
 
     def mapper(func, population):
+        nonlocal exhausted
         population = [np.asarray(u, dtype=np.float64) for u in population]
         energies = [None] * len(population)
         todo = []
@@ -424,7 +425,7 @@ def search(opts, sets: list[str], memo: Memo, budget_minutes: float, init=None) 
             for i in todo:
                 energies[i] = 2.0  # out of budget: the callback stops DE after this generation
             todo = []
-            memo.exhausted = True
+            exhausted = True
         if todo:
             start = time.perf_counter()
             results = pool(
@@ -443,7 +444,7 @@ def search(opts, sets: list[str], memo: Memo, budget_minutes: float, init=None) 
             f"generation done: best objective {best['objective']:.3f} "
             f"{best['scores']}, {memo.spent / 60:.1f} of {budget_minutes:g} min spent"
         )
-        return memo.spent >= budget or memo.exhausted
+        return memo.spent >= budget or exhausted
 
     extra = {"init": init} if init is not None else {"init": "latinhypercube", "x0": defaults(sets)}
     if memo.spent < budget:

@@ -132,7 +132,7 @@ def oblique_table() -> dict:
             # the next finer grid (same domain; beyond the family's 513 along the flow, 1025
             # along and as many across), warm-started from the automatic solution
             shape = (2 * along - 1, 2 * across - 1) if along < 513 else (2 * along - 1, across)
-            start = auto.warm(sol, auto.refined_state(sol, shape))
+            start = auto.refined_start(sol, shape)
             finer = EhlNumerics(grid=shape, domain=sol.domain)
             fine = solve_contact(con, lub, finer, initial=start)
             change_next = abs(fine.central_film_thickness / sol.central_film_thickness - 1.0)

@@ -253,6 +253,12 @@ def refined_state(solution: ContactSolution, grid: tuple[int, int]) -> dict:
     return _moved_state(solution, shape, st["domain"])
 
 
+def refined_start(solution: ContactSolution, grid: tuple[int, int]) -> ContactSolution:
+    """``solution`` as the warm start of a solve on the finer ``grid`` (along, across; flow
+    frame) over its domain (:func:`refined_state`, :func:`warm`)."""
+    return warm(solution, refined_state(solution, grid))
+
+
 def regridded_state(solution: ContactSolution, domain) -> dict:
     """Warm-start state over ``domain`` from ``solution``, solved on the same grid over another
     domain (:func:`_moved_state`; in Hertzian units X = x/a, Y = y/b of each contact a

@@ -237,7 +237,7 @@ def _solve_automatic(contact, lubricant, numerics, initial, film_factory, t_star
             if levels is not None:
                 levels = min(levels, int(round(math.log2(min(shape) - 1))) - 2)
             fixed = replace(numerics, grid=shape, domain=domain, levels=levels)
-            start = auto.warm(best[0], auto.refined_state(best[0], shape)) if best else None
+            start = auto.refined_start(best[0], shape) if best else None
             if best is not None and best[1] != tried[-1]:
                 start = None  # the last grid failed: start this one afresh
             new = _solve_fixed(contact, lubricant, fixed, start, film_factory, t_start)
@@ -324,10 +324,11 @@ def _solve_fixed(contact, lubricant, numerics, initial, film_factory, t_start):
     the other frame tries that one first (the grids of a refinement stay in one frame, so that
     their change is a discretization change)."""
     um, vm = contact.entrainment_velocity
-    flow = abs(vm) > abs(um)
+    frame = auto.flow_frame(contact)
+    flow = frame.transposed
     oblique = abs(vm) > ALTERNATE_ABOVE * abs(um)
     # the flow frame sees the flow near its x axis in Hertzian units (a long ellipse turns it)
-    natural = math.tan(auto.flow_frame(contact).angle) <= CAPPED_ABOVE
+    natural = math.tan(frame.angle) <= CAPPED_ABOVE
     grid = numerics.grid
     if (
         initial is not None
@@ -365,10 +366,7 @@ def _solve_fixed(contact, lubricant, numerics, initial, film_factory, t_start):
             not transpose,
         )
         total = sol.work_units + other.work_units
-        # neither converged: the iterate nearer to the discrete solution (the first frame's
-        # attempt is capped at FIRST_FRAME_CYCLES)
-        nearer = other.converged or other.residual < sol.residual
-        sol = replace(other if nearer else sol, work_units=total)
+        sol = replace(other if _second_is_nearer(sol, other) else sol, work_units=total)
     state = {**sol.state, "grid": numerics.grid, "domain": numerics.domain}
     return replace(sol, domain=numerics.domain, grids=(numerics.shape,), state=state)
 
@@ -451,6 +449,14 @@ def _transposed_solution(sol: ContactSolution) -> ContactSolution:
     )
 
 
+def _second_is_nearer(first, second) -> bool:
+    """True when ``second`` of two attempts (``_Attempt`` or ``ContactSolution``: the retry of
+    a failed solve, the other frame of an oblique one) is the one to report: it converged, or
+    neither did and its residual is the smaller (the iterate nearer to the discrete solution;
+    Moes M = 3000, L = 20, R_y/R_x = 300: the first stalls at 3.7e-4, the retry reaches 1e-5)."""
+    return second.converged or (not first.converged and second.residual < first.residual)
+
+
 def _solve_frame(contact, lubricant, numerics, initial, t_start, factory, retry=True):
     """Solve in one frame; a solve that fails is repeated once from the coarsest grid with a
     wider Jacobi zone (switch threshold at least STALL_SWITCH), Gauss-Seidel lines
@@ -493,14 +499,13 @@ def _solve_frame(contact, lubricant, numerics, initial, t_start, factory, retry=
         cautious = _problem(contact, lubricant, numerics, factory, cautious=True)
         second = _attempt(cautious, levels, numerics, None)
         total = result.work_units + second.work_units
-        if second.converged:
+        if _second_is_nearer(result, second):
             prob = cautious
-            note = " on a second attempt with a wider Jacobi zone"
-            result = replace(second, work_units=total, note=note)
-        elif second.residual < result.residual:
-            # neither met its target: report the iterate nearer to the discrete solution
-            prob = cautious
-            note = "; the second attempt with a wider Jacobi zone got nearer, not converged"
+            note = (
+                " on a second attempt with a wider Jacobi zone"
+                if second.converged
+                else "; the second attempt with a wider Jacobi zone got nearer, not converged"
+            )
             result = replace(second, work_units=total, note=note)
         else:
             note = "; a second attempt with a wider Jacobi zone failed too"

@@ -89,7 +89,7 @@ def test_compact_contact_at_90_degrees_below_3_percent_to_the_next_grid():
     # (1025 x 513: 1.6%).
     con, lub, sol = _compact_default(90.0)
     finer = EhlNumerics(grid=(1025, 257), domain=sol.domain)
-    start = auto.warm(sol, auto.refined_state(sol, (1025, 257)))
+    start = auto.refined_start(sol, (1025, 257))
     fine = solve_contact(con, lub, finer, initial=start)
     assert fine.converged, fine.message
     change = abs(fine.central_film_thickness / sol.central_film_thickness - 1.0)
