@@ -45,10 +45,8 @@ from tests.ehl.conftest import (  # noqa: E402
     table1_gear_contact,
     table1_lubricant,
 )
-from tests.ehl.test_defaults import reference_domain  # noqa: E402
+from tests.ehl.test_defaults import extrapolated_reference  # noqa: E402
 from tests.ehl.test_thermal_sliding import film_rise_bound  # noqa: E402
-
-TIGHT = 1e-6
 
 
 def _platform() -> dict:
@@ -56,17 +54,10 @@ def _platform() -> dict:
 
 
 def _reference(con, lub, sol):
-    """Richardson-extrapolated central film on the longer domain (module docstring)."""
-    along, across = sol.grids[-1]
-    films = []
-    for k in (0, 1) if along < 513 else (-1, 0):  # at most 513 along (1025 costs minutes)
-        grid = (int(2.0**k * (along - 1)) + 1, int(2.0**k * (across - 1)) + 1)
-        num = EhlNumerics(
-            grid=grid, domain=reference_domain(sol.domain), tolerance=TIGHT, max_cycles=100
-        )
-        films.append(solve_contact(con, lub, num))
-    h0, h1 = (s.central_film_thickness for s in films)
-    return h1 + (h1 - h0) / 3.0, all(s.converged for s in films)
+    """Richardson-extrapolated central film on the longer domain (module docstring), at most
+    513 nodes along the flow (1025 costs minutes), and whether both of its solutions converged."""
+    film, solutions = extrapolated_reference(con, lub, sol, max_along=513, max_cycles=100)
+    return film, all(s.converged for s in solutions)
 
 
 def defaults_table() -> dict:

@@ -35,20 +35,33 @@ def reference_domain(domain):
     return (-inlet, inlet * (16 - k) / k, side)
 
 
-def converged_reference(contact, lubricant, solution):
-    """Central film [m] extrapolated from ``solution``'s last grid and the next finer one, both
-    on the longer reference domain."""
+def extrapolated_reference(contact, lubricant, solution, *, max_along=None, max_cycles=80):
+    """Central film [m] Richardson-extrapolated, ``H_h + (H_h - H_2h)/3``, on the longer
+    reference domain, and the two solutions it came from: ``solution``'s last grid and the next
+    finer one, or, where that would exceed ``max_along`` nodes along the flow, the next coarser
+    one and the last grid. Both are solved to 1e-6."""
     along, across = solution.grids[-1]
-    films = []
-    for k in (0, 1):
-        grid = (2**k * (along - 1) + 1, 2**k * (across - 1) + 1)
+    steps = (0, 1) if max_along is None or 2 * (along - 1) + 1 <= max_along else (-1, 0)
+    solutions = []
+    for k in steps:
+        grid = (int(2.0**k * (along - 1)) + 1, int(2.0**k * (across - 1)) + 1)
         num = EhlNumerics(
-            grid=grid, domain=reference_domain(solution.domain), tolerance=1e-6, max_cycles=80
+            grid=grid,
+            domain=reference_domain(solution.domain),
+            tolerance=1e-6,
+            max_cycles=max_cycles,
         )
-        sol = solve_contact(contact, lubricant, num)
+        solutions.append(solve_contact(contact, lubricant, num))
+    h0, h1 = (s.central_film_thickness for s in solutions)
+    return h1 + (h1 - h0) / 3.0, solutions
+
+
+def converged_reference(contact, lubricant, solution):
+    """:func:`extrapolated_reference` from solutions that converged [m]."""
+    film, solutions = extrapolated_reference(contact, lubricant, solution)
+    for sol in solutions:
         assert sol.converged, sol.message
-        films.append(sol.central_film_thickness)
-    return films[1] + (films[1] - films[0]) / 3.0
+    return film
 
 
 def test_domain_rule():
