@@ -15,14 +15,18 @@ __all__ = ["plot_result", "plot_comparison", "PlotError", "KINDS"]
 
 KINDS = ("bifurcation", "poincare", "spectrum", "mesh-cycle", "ehl", "map", "mesh")
 
+DISTINCT_PERIODS = 8  # periods drawn in their own colour; the longer ones share one
+LONG_PERIODS = f"period > {DISTINCT_PERIODS}"
 MOTION_COLOURS = {
     "period-1": "#1f77b4",
     "period-2": "#2ca02c",
     "quasi-periodic": "#ff7f0e",
     "chaotic": "#d62728",
     "unresolved": "#7f7f7f",
+    LONG_PERIODS: "#000000",
 }
-_HIGHER_PERIODS = ("#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf")
+# period-3 ... period-DISTINCT_PERIODS
+_HIGHER_PERIODS = ("#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#aec7e8")
 _KEY_LABELS = {
     "operating.pinion_speed_rpm": "pinion speed",
     "operating.input_torque_nm": "input torque",
@@ -62,15 +66,35 @@ def _colour(motion: str) -> str:
     if motion in MOTION_COLOURS:
         return MOTION_COLOURS[motion]
     if motion.startswith("period-") and motion[7:].isdigit():
-        return _HIGHER_PERIODS[int(motion[7:]) % len(_HIGHER_PERIODS)]
+        n = int(motion[7:])
+        return (
+            _HIGHER_PERIODS[n - 3] if 3 <= n <= DISTINCT_PERIODS else MOTION_COLOURS[LONG_PERIODS]
+        )
     return "k"
 
 
 def _motion_order(motion: str) -> tuple:
-    """Legend order: period-1, period-2, ... by period, then the other classes."""
+    """Legend order: period-1, period-2, ... by period, the lumped long periods, then the
+    other classes."""
     if motion.startswith("period-") and motion[7:].isdigit():
         return (0, int(motion[7:]), motion)
+    if motion == LONG_PERIODS:
+        return (0, DISTINCT_PERIODS + 0.5, motion)
     return (1, 0, motion)
+
+
+def _lumped(motion: np.ndarray) -> np.ndarray:
+    """Motion classes for a legend: periods above DISTINCT_PERIODS as one class.
+
+    A map near chaos holds dozens of long periods (period-13, -37, -122, ...), each on a cell or
+    two; one colour and one legend entry each would crowd the legend off the figure and reuse
+    colours. Their class stays in the file and in ``facegear info``.
+    """
+    out = np.asarray(motion, dtype=object).copy()
+    for i, m in enumerate(out.flat):
+        if m.startswith("period-") and m[7:].isdigit() and int(m[7:]) > DISTINCT_PERIODS:
+            out.flat[i] = LONG_PERIODS
+    return out.astype(str)
 
 
 def _save(fig, out: Path) -> Path:
@@ -251,7 +275,7 @@ def _plot_bifurcation(data: dict, out: Path, point: int | None) -> Path:
     for b, name in enumerate(names):
         pick = (lambda a, b=b: a[b]) if branched else (lambda a: a)
         sections = pick(data["poincare"])[:, :, 0]
-        motion = pick(data["motion"])
+        motion = _lumped(pick(data["motion"]))
         done = pick(data["status"]) != ""
         for m in sorted(set(motion[done]), key=_motion_order):
             rows = np.flatnonzero(done & (motion == m))
@@ -313,13 +337,13 @@ def _plot_map(data: dict, out: Path) -> Path:
     names = list(data["branch"]) if branched else [""]
     fig, axes = plt.subplots(
         1, len(names), figsize=(6.3 if len(names) == 1 else 9.5, 4.6), squeeze=False,
-        sharey=True,
+        sharey=True, layout="constrained",
     )  # fmt: skip
     grids = []
     for b in range(len(names)):
         motion = data["motion"][b] if branched else data["motion"]
         status = data["status"][b] if branched else data["status"]
-        grids.append(point_labels(motion, status))
+        grids.append(_lumped(point_labels(motion, status)))
     classes = sorted({c for g in grids for c in g.ravel().tolist()}, key=_motion_order)
     colours = _distinct_colours(classes)
     cmap = ListedColormap([colours[c] for c in classes])
@@ -348,9 +372,9 @@ def _plot_map(data: dict, out: Path) -> Path:
     axes[0][0].set_ylabel(_axis_label(key_y, units_y))
     handles = [Patch(facecolor=colours[c], edgecolor="0.5", label=c) for c in classes]
     handles.append(plt.Line2D([], [], color="k", lw=1.1, label=r"$\lambda_1 = 0$"))
-    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 5), fontsize=8,
-               frameon=False, bbox_to_anchor=(0.5, -0.02))  # fmt: skip
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    # outside the axes, below them: the constrained layout makes room for every row
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5),
+               fontsize=8, frameon=False)  # fmt: skip
     return _save(fig, out)
 
 
@@ -431,6 +455,7 @@ def plot_comparison(path_a: str | Path, path_b: str | Path, out: str | Path) -> 
         differences = class_differences(a["parameter"], labels[0], b["parameter"], labels[1])
     except ValueError as exc:
         raise PlotError(f"--compare {path_b}: {exc}") from None
+    labels = [_lumped(label) for label in labels]  # the strips' colours and legend
     plt = _pyplot()
     fig, (top, lyap, band) = plt.subplots(
         3, 1, figsize=(6.3, 6.2), sharex=True, gridspec_kw={"height_ratios": [3, 1.2, 0.9]}

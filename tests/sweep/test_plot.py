@@ -71,3 +71,62 @@ def test_clear_errors(result, tmp_path, capsys, args, expected):
 def test_unknown_suffix(result, tmp_path, capsys):
     code = main(["plot", str(result), "-o", str(tmp_path / "x.gif")])
     assert code == 2 and "allowed .png, .pdf" in capsys.readouterr().err
+
+
+def test_long_periods_share_one_legend_class():
+    from facegear_cli.plot import LONG_PERIODS, _colour, _lumped
+
+    got = _lumped(np.array(["period-1", "period-8", "period-9", "period-122", "chaotic", ""]))
+    assert got.tolist() == [
+        "period-1", "period-8", LONG_PERIODS, LONG_PERIODS, "chaotic", "",
+    ]  # fmt: skip
+    # period-1 ... period-8 and the lumped class: one colour each, none shared
+    colours = [_colour(f"period-{n}") for n in range(1, 9)] + [_colour(LONG_PERIODS)]
+    assert len(set(colours)) == len(colours)
+
+
+def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
+    """A map near chaos (the calibrated drive's coupled map holds 31 classes, period-1 to
+    period-123) drew its legend over the axis labels: the legend now sits outside every axes,
+    tick labels included, and holds at most DISTINCT_PERIODS + 5 entries."""
+    import matplotlib.pyplot as plt
+
+    import facegear_cli.plot as plot
+
+    rng = np.random.default_rng(3)
+    names = [f"period-{n}" for n in (1, 2, 3, 4, 5, 6, 7, 8, 9, 13, 37, 122)]
+    names += ["chaotic", "quasi-periodic"]
+    motion = rng.choice(names, size=(12, 15))
+    data = {
+        "parameter_x": np.linspace(1000.0, 9000.0, 15),
+        "parameter_y": np.linspace(5e8, 2e9, 12),
+        "motion": motion,
+        "status": np.full(motion.shape, "ok"),
+        "lyapunov": rng.normal(size=motion.shape),
+        "attrs": {
+            "map_x_key": "operating.pinion_speed_rpm",
+            "map_y_key": "supports.pinion.stiffness_n_per_m",
+        },
+        "units": {"parameter_x": "rpm", "parameter_y": "N/m"},
+    }
+    kept = {}
+
+    def keep(fig, out):
+        kept["fig"] = fig
+        fig.savefig(out)
+        return out
+
+    monkeypatch.setattr(plot, "_save", keep)
+    plot._plot_map(data, tmp_path / "m.png")
+    fig = kept["fig"]
+    try:
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        (legend,) = fig.legends
+        box = legend.get_window_extent(renderer)
+        assert len(legend.get_texts()) <= plot.DISTINCT_PERIODS + 5  # + long, 2 others, λ = 0
+        for ax in fig.axes:
+            assert not box.overlaps(ax.get_tightbbox(renderer))
+        assert box.y0 >= 0.0  # on the canvas
+    finally:
+        plt.close(fig)
