@@ -105,7 +105,8 @@ def _branches(data: dict) -> list[tuple[str, dict]]:
     out = []
     for b, name in enumerate(names):
         arrays = {"parameter": np.asarray(data["parameter"], dtype=np.float64)[order]}
-        for key in ("motion", "status", "period", "poincare", "floquet_multipliers", "lyapunov"):
+        for key in ("motion", "status", "period", "poincare", "floquet_multipliers", "lyapunov",
+                    "coupling_residual"):  # fmt: skip
             if key not in data:
                 continue
             values = data[key][b] if "branch" in data else data[key]
@@ -115,12 +116,38 @@ def _branches(data: dict) -> list[tuple[str, dict]]:
     return out
 
 
+COUPLED_SPREAD = 50.0
+"""Section spread of a coupled-loop point per unit of its force residual (see :func:`_same`)."""
+
+
 def _same(a: dict, b: dict, i: int) -> bool:
+    """Whether the branches' points ``i`` landed on one attractor.
+
+    The classifier's tolerance (``PERIOD_RTOL``) resolves the dynamics on one mesh cycle. A point
+    of the coupled loop (``mesh.source: ltca``) is a fixed point only to its force residual r
+    (``coupling_residual``, at most ``numerics.coupling_tolerance`` when converged), so the two
+    branches integrate cycles that differ by about r, and their orbits by the dynamic gain times
+    r. Measured on the calibrated Table 1 drive's two-direction coupled sweep (161 speeds refined
+    to 385; 275 points periodic with one period on both branches, both converged): the gap of
+    the two orbits, in units of the classifier's scale (:func:`same_attractor`) times r, is
+    1.7 at the median and at most 20.8 where the attractor is one (it includes the 63 period-1
+    points whose teeth never separate: a linear system, a single periodic orbit, so any branch
+    difference is the loop's; at most 9.3 there); where two attractors coexist it is 318-4300
+    (gaps of 0.12-0.98 of the scale). The sections are therefore compared to
+    ``max(PERIOD_RTOL, COUPLED_SPREAD * r)``, r the larger residual of the two points: 0 without
+    the loop, so stand-in and table meshes keep the classifier's tolerance, and a point that did
+    not converge (r large) is not claimed as a second attractor.
+    """
     from facegear_cli.analysis import same_attractor
+    from facegear_cli.analysis.poincare import PERIOD_RTOL
 
     if a["label"][i] != b["label"][i]:
         return False
-    return same_attractor(a["poincare"][i], b["poincare"][i], period=int(a["period"][i]))
+    rtol = PERIOD_RTOL
+    if "coupling_residual" in a:
+        r = max(float(a["coupling_residual"][i]), float(b["coupling_residual"][i]))
+        rtol = max(rtol, COUPLED_SPREAD * r) if math.isfinite(r) else math.inf
+    return same_attractor(a["poincare"][i], b["poincare"][i], period=int(a["period"][i]), rtol=rtol)
 
 
 def coexistence(data: dict) -> list[dict]:
