@@ -43,6 +43,10 @@ __all__ = [
 #: interval, for a smooth bifurcation (else the attractor vanished with its multipliers inside
 #: the circle: a grazing contact, a discontinuity-induced bifurcation of the backlash model).
 REACH_TOL = 0.02
+#: A multiplier this far inside the unit circle, with no neighbour of the same class to
+#: extrapolate it from (a window of one point), does not support a smooth bifurcation within
+#: the interval: such a boundary is named but not ``consistent``.
+NO_TREND_GAP = 0.5
 
 
 @dataclass(frozen=True)
@@ -116,8 +120,8 @@ def _branches(data: dict) -> list[tuple[str, dict]]:
     return out
 
 
+#: Section spread of a coupled-loop point per unit of its force residual (see :func:`_same`).
 COUPLED_SPREAD = 50.0
-"""Section spread of a coupled-loop point per unit of its force residual (see :func:`_same`)."""
 
 
 def _same(a: dict, b: dict, i: int) -> bool:
@@ -207,7 +211,13 @@ def _period_of(label: str) -> int:
 
 
 def name_bifurcation(
-    lose: dict, keep: dict, *, at_lose: float, at_keep: float, trend: dict | None = None
+    lose: dict,
+    keep: dict,
+    *,
+    at_lose: float,
+    at_keep: float,
+    trend: dict | None = None,
+    keep_trend: dict | None = None,
 ) -> dict:
     """Name the bifurcation between a point that loses its attractor and its neighbour.
 
@@ -221,6 +231,10 @@ def name_bifurcation(
     trend : dict, optional
         ``{label, multipliers, at}`` of the next point further from the boundary on the
         ``lose`` side, to extrapolate the critical multiplier to the unit circle.
+    keep_trend : dict, optional
+        The same on the ``keep`` side: where the periodic side is the one that keeps its
+        attractor (an orbit born at the boundary, as a window of period-n opening out of
+        quasi-periodic motion), its multiplier is extrapolated back across the interval.
 
     Returns
     -------
@@ -235,7 +249,8 @@ def name_bifurcation(
     quasi-periodic motion a Neimark-Sacker bifurcation (the largest complex one); it is
     consistent when such a multiplier exists and, extrapolated along the branch, reaches the
     unit circle inside the interval (a doubling whose real multiplier stays far inside was born
-    at a grazing: a non-smooth doubling). Otherwise, the type
+    at a grazing: a non-smooth doubling); with no neighbour of the periodic side's class to
+    extrapolate from, when it lies within ``NO_TREND_GAP`` of the circle. Otherwise, the type
     is that of the critical multiplier of the side that loses its attractor (real negative:
     period doubling; real positive: fold; complex: Neimark-Sacker), and ``grazing`` when that
     multiplier, extrapolated along the branch (``1 - |μ|`` linearly, ``(1 - |μ|)^2`` for a
@@ -263,20 +278,26 @@ def name_bifurcation(
     kind = multiplier_kind(mu)
     at = 0.5 * (at_lose + at_keep)
     reached = None
+    side = None  # (trend, at of the periodic side, at of the other side)
     if kind and trend is not None and periodic is lose and str(trend["label"]) == a:
+        side = (trend, at_lose, at_keep)
+    elif kind and keep_trend is not None and periodic is keep and str(keep_trend["label"]) == b:
+        side = (keep_trend, at_keep, at_lose)
+    if side is not None:
         # distance to the unit circle, linear in the parameter near the bifurcation: 1 - |mu|
         # for a transversal crossing (flip, Neimark-Sacker), (1 - |mu|)^2 at a fold, where the
         # stable and the unstable cycle meet and |mu| = 1 - c sqrt(p* - p) (Kuznetsov 2004,
         # §3.3 normal form of the saddle-node)
+        beyond, at_side, at_other = side
         power = 2.0 if kind == "fold" else 1.0
         g0 = (1.0 - abs(mu)) ** power
-        g1 = (1.0 - abs(_pick(trend["multipliers"], expected))) ** power
+        g1 = (1.0 - abs(_pick(beyond["multipliers"], expected))) ** power
         if math.isfinite(g1) and g0 != g1:
-            slope = (g0 - g1) / (at_lose - trend["at"])
-            reach = g0 + slope * (at_keep - at_lose)  # extrapolated to the other end
+            slope = (g0 - g1) / (at_side - beyond["at"])
+            reach = g0 + slope * (at_other - at_side)  # extrapolated to the other end
             reached = reach <= REACH_TOL**power
             if reached:
-                crossing = at_lose - g0 / slope
+                crossing = at_side - g0 / slope
                 lo, hi = sorted((at_lose, at_keep))
                 at = float(min(max(crossing, lo), hi))
     if expected is not None:
@@ -289,6 +310,8 @@ def name_bifurcation(
     else:
         kind_named = kind
         consistent = a != b or kind == "fold"
+    if reached is None and 1.0 - abs(mu) > NO_TREND_GAP:
+        consistent = False  # nothing to extrapolate from, and far inside the unit circle
     if abs(mu) > 1.0 + UNIT_CIRCLE_TOL:
         consistent = False  # the periodic side's orbit is unstable: it cannot be the attractor
     lo_first = at_lose <= at_keep
@@ -367,14 +390,15 @@ def bifurcations(data: dict) -> list[dict]:
 
 def _named(arrays: dict, lose: int, keep: int, branch: str) -> dict:
     step = lose - keep
-    beyond = lose + step
-    trend = _side(arrays, beyond) if 0 <= beyond < len(arrays["parameter"]) else None
+    n = len(arrays["parameter"])
+    beyond, behind = lose + step, keep - step
     entry = name_bifurcation(
         _side(arrays, lose),
         _side(arrays, keep),
         at_lose=float(arrays["parameter"][lose]),
         at_keep=float(arrays["parameter"][keep]),
-        trend=trend,
+        trend=_side(arrays, beyond) if 0 <= beyond < n else None,
+        keep_trend=_side(arrays, behind) if 0 <= behind < n else None,
     )
     if branch in ("up", "down"):
         entry["branch"] = branch
