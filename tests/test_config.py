@@ -20,8 +20,11 @@ CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 
 @pytest.mark.parametrize(
     "name",
-    ["paper_table1.yaml", "speed.yaml", "stiffness.yaml", "quick.yaml", "speed_analytic.yaml"],
-)
+    [
+        "paper_table1.yaml", "paper_calibrated.yaml", "speed.yaml", "stiffness.yaml",
+        "quick.yaml", "speed_analytic.yaml", "map.yaml", "map_coupled.yaml",
+    ],
+)  # fmt: skip
 def test_shipped_drive_configs_load(name):
     config = load_config(CONFIGS / name)
     assert isinstance(config, FacegearConfig)
@@ -168,3 +171,15 @@ def test_ehl_grid_is_an_integer_or_auto(tmp_path, value):
         load_config(CONFIGS / "paper_table1.yaml", ["numerics.ehl_grid=auto"]).numerics.ehl_grid
         == "auto"
     )
+
+
+def test_coupled_map_shares_the_speed_sweeps_ehl_maps():
+    """configs/map_coupled.yaml says its points use the EHL maps of configs/speed.yaml (one
+    18-min build for both): every point of the map has the sweep's map key."""
+    from facegear_cli.ltca.problem import map_spec
+    from facegear_cli.sweep.runner import plan_map, plan_sweep
+
+    sweep = plan_sweep(load_config(CONFIGS / "speed.yaml"))
+    coupled = plan_map(load_config(CONFIGS / "map_coupled.yaml"))
+    keys = {map_spec(p).key() for p in coupled.points}
+    assert keys == {map_spec(sweep.points[0]).key()}
