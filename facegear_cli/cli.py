@@ -429,6 +429,21 @@ def _print_info(result, attrs, units, analysis, is_map, data) -> None:
                 count = sum(1 for r in regions if r["motion"] == motion)
                 table.add_row(motion, f"{fraction:.1%}", str(count))
             console.print(table)
+        if "coexistence_fraction" in analysis:
+            table = Table(
+                title=f"branches differ on {analysis['coexistence_fraction']:.1%} of the cells"
+            )
+            for column in ("cells", x_leaf, y_leaf, "up", "down"):
+                table.add_column(column, justify="right" if column == "cells" else "left")
+            for r in analysis["coexistence_regions"]:
+                table.add_row(
+                    str(r["cells"]),
+                    f"{r['x'][0]:g}-{r['x'][1]:g}",
+                    f"{r['y'][0]:g}-{r['y'][1]:g}",
+                    ", ".join(r["up"]),
+                    ", ".join(r["down"]),
+                )
+            console.print(table)
         return
     table = Table(title=escape(f"{result}: {attrs.get('sweep_key')} [{units}]"))
     branched = any("branch" in r for r in analysis["regimes"])

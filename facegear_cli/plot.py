@@ -329,11 +329,13 @@ def _plot_map(data: dict, out: Path) -> Path:
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from facegear_cli.sweep.regimes import map_summary, point_labels
+    from facegear_cli.sweep.regimes import map_coexistence, map_summary, point_labels
 
     plt = _pyplot()
     x, y = data["parameter_x"], data["parameter_y"]
     branched = "branch" in data
+    # cells whose two branches land on different attractors, hatched on both panels
+    differ = map_coexistence(data)[0] if branched else None
     names = list(data["branch"]) if branched else [""]
     fig, axes = plt.subplots(
         1, len(names), figsize=(6.3 if len(names) == 1 else 9.5, 4.6), squeeze=False,
@@ -358,6 +360,9 @@ def _plot_map(data: dict, out: Path) -> Path:
         codes = np.vectorize(classes.index)(grids[b]).astype(float)
         ax.pcolormesh(edges_x, edges_y, codes, cmap=cmap, vmin=-0.5, vmax=len(classes) - 0.5,
                       shading="flat")  # fmt: skip
+        if differ is not None and differ.any():
+            ax.pcolor(edges_x, edges_y, np.ma.masked_where(~differ, differ.astype(float)),
+                      hatch="////", facecolor="none", edgecolor="0.15", linewidth=0.0)  # fmt: skip
         lyap = data["lyapunov"][b] if branched else data["lyapunov"]
         if np.isfinite(lyap).sum() >= 4 and len(x) > 1 and len(y) > 1:
             field = np.where(np.isfinite(lyap), lyap, np.nan)
@@ -372,6 +377,9 @@ def _plot_map(data: dict, out: Path) -> Path:
     axes[0][0].set_ylabel(_axis_label(key_y, units_y))
     handles = [Patch(facecolor=colours[c], edgecolor="0.5", label=c) for c in classes]
     handles.append(plt.Line2D([], [], color="k", lw=1.1, label=r"$\lambda_1 = 0$"))
+    if differ is not None and differ.any():
+        handles.append(Patch(facecolor="none", edgecolor="0.15", hatch="////",
+                             label="branches differ"))  # fmt: skip
     # outside the axes, below them: the constrained layout makes room for every row
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5),
                fontsize=8, frameon=False)  # fmt: skip

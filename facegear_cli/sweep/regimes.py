@@ -13,6 +13,7 @@ plain values (dataclasses and dicts for ``facegear info --json``, DESIGN.md §5)
   hysteresis loop) named from the Floquet multipliers of the side that loses its attractor,
   cross-checked against the classes on both sides (see :func:`name_bifurcation`);
 * :func:`map_summary`: area fraction of each class and its connected regions on a map;
+* :func:`map_coexistence`: the cells of a two-branch map whose branches differ, as for sweeps;
 * :func:`class_differences`: the ranges where two sweeps of the same parameter disagree
   (``facegear info A.h5 --compare B.h5``).
 """
@@ -33,6 +34,7 @@ __all__ = [
     "bifurcations",
     "name_bifurcation",
     "map_summary",
+    "map_coexistence",
     "summary",
     "Difference",
     "class_differences",
@@ -442,6 +444,53 @@ def map_summary(data: dict, branch: int = 0) -> tuple[dict, list[dict]]:
     return fractions, regions
 
 
+def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
+    """Cells of a two-branch map whose branches land on different attractors (:func:`_same`).
+
+    Returns the (n_y, n_x) mask of those cells, their fraction of the cells finished on both
+    branches, and their 4-connected regions ``{cells, x: [min, max], y: [min, max], up: [...],
+    down: [...]}`` (the classes of each branch in the region), largest first.
+    """
+    import scipy.ndimage
+
+    n_y, n_x = np.shape(data["motion"])[1:3]
+    flat = []
+    for b in range(2):
+        arrays = {
+            "label": point_labels(data["motion"][b], data["status"][b]).reshape(-1),
+            "period": np.asarray(data["period"][b]).reshape(-1),
+            "poincare": np.asarray(data["poincare"][b]).reshape(
+                n_y * n_x, *np.shape(data["poincare"])[3:]
+            ),
+        }
+        if "coupling_residual" in data:
+            arrays["coupling_residual"] = np.asarray(data["coupling_residual"][b]).reshape(-1)
+        flat.append(arrays)
+    up, down = flat
+    finished = (up["label"] != "unfinished") & (down["label"] != "unfinished")
+    differ = np.array([bool(done) and not _same(up, down, i) for i, done in enumerate(finished)])
+    total = int(finished.sum())
+    fraction = float(differ.sum()) / total if total else 0.0
+    differ = differ.reshape(n_y, n_x)
+    x, y = data["parameter_x"], data["parameter_y"]
+    regions = []
+    lab, n = scipy.ndimage.label(differ)
+    for k in range(1, n + 1):
+        rows, cols = np.nonzero(lab == k)
+        cells = rows * n_x + cols
+        regions.append(
+            {
+                "cells": int(rows.size),
+                "x": [float(x[cols].min()), float(x[cols].max())],
+                "y": [float(y[rows].min()), float(y[rows].max())],
+                "up": sorted(set(up["label"][cells].tolist())),
+                "down": sorted(set(down["label"][cells].tolist())),
+            }
+        )
+    regions.sort(key=lambda r: (-r["cells"], r["x"][0], r["y"][0]))
+    return differ, fraction, regions
+
+
 def summary(data: dict) -> dict:
     """The analysis part of ``facegear info --json`` (keys of DESIGN.md §5 where they apply)."""
     out: dict = {}
@@ -452,6 +501,8 @@ def summary(data: dict) -> dict:
             suffix = f"_{name}" if name and b else ""
             out[f"area_fraction{suffix}"] = fractions
             out[f"regions{suffix}"] = regions
+        if "branch" in data:
+            _, out["coexistence_fraction"], out["coexistence_regions"] = map_coexistence(data)
         return out
     table = []
     for name, arrays in _branches(data):

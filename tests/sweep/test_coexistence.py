@@ -10,7 +10,7 @@ own tolerance.
 import numpy as np
 
 from facegear_cli.analysis.poincare import PERIOD_RTOL
-from facegear_cli.sweep.regimes import COUPLED_SPREAD, coexistence
+from facegear_cli.sweep.regimes import COUPLED_SPREAD, coexistence, map_coexistence
 
 
 def _two_branches(gaps, residuals, period=1):
@@ -70,3 +70,31 @@ def test_a_different_class_is_always_a_different_attractor():
     data["motion"][1, 1] = "period-2"
     (entry,) = coexistence(data)
     assert (entry["up"], entry["down"]) == ("period-1", "period-2")
+
+
+def test_map_cells_where_the_branches_differ():
+    # a 3 x 4 map: a 2-cell region of two attractors (gap 0.5), one coupled cell whose gap is
+    # the loop's spread (10 r), one cell of another class on the down branch
+    r = 8e-4
+    gaps = np.zeros(12)
+    gaps[[5, 6]] = 0.5
+    gaps[0] = 10.0 * r
+    residuals = np.where(np.arange(12) == 0, r, 0.0)
+    sweep = _two_branches(gaps, residuals)
+    sweep["motion"][1, 11] = "chaotic"
+    data = {
+        "branch": sweep["branch"],
+        "parameter_x": np.array([1.0, 2.0, 3.0, 4.0]),
+        "parameter_y": np.array([10.0, 20.0, 30.0]),
+        "attrs": {},
+    }
+    for key in ("motion", "status", "period", "coupling_residual"):
+        data[key] = sweep[key].reshape(2, 3, 4)
+    data["poincare"] = sweep["poincare"].reshape(2, 3, 4, *sweep["poincare"].shape[2:])
+    mask, fraction, regions = map_coexistence(data)
+    assert mask.sum() == 3 and fraction == 3 / 12
+    assert mask[1, 1] and mask[1, 2] and mask[2, 3] and not mask[0, 0]
+    assert regions[0] == {
+        "cells": 2, "x": [2.0, 3.0], "y": [20.0, 20.0], "up": ["period-1"], "down": ["period-1"],
+    }  # fmt: skip
+    assert regions[1]["down"] == ["chaotic"]

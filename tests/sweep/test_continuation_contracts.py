@@ -172,6 +172,16 @@ def test_map_continuation_runs_rows_in_parallel_deterministically(tmp_path, caps
     alone = _run(capsys, "map", config(), tmp_path / "alone.h5")
     np.testing.assert_array_equal(one["poincare"][0, :, 0], alone["poincare"][:, 0])
     np.testing.assert_array_equal(one["poincare"][1, :, -1], alone["poincare"][:, -1])
+    # info of a two-branch map: where the branches differ, as a fraction and as regions
+    assert main(["info", str(tmp_path / "one.h5"), "--json"]) == 0
+    payload = json.loads(capsys.readouterr()[0])
+    assert 0.0 <= payload["coexistence_fraction"] <= 1.0
+    cells = sum(r["cells"] for r in payload["coexistence_regions"])
+    assert cells == round(payload["coexistence_fraction"] * 12)
+    assert main(["info", str(tmp_path / "one.h5")]) == 0
+    assert "branches differ on" in capsys.readouterr()[0]
+    pytest.importorskip("matplotlib")
+    assert main(["plot", str(tmp_path / "one.h5"), "-o", str(tmp_path / "one.png")]) == 0
 
 
 def test_refinement_bisects_differing_neighbours(tmp_path, capsys, config):
