@@ -325,7 +325,11 @@ def _plot_bifurcation(data: dict, out: Path, point: int | None) -> Path:
 
 
 def _plot_map(data: dict, out: Path) -> Path:
-    """Regime map: cells coloured by motion class, the λ1 = 0 contour, one panel per branch."""
+    """Regime map: cells coloured by motion class, the λ1 = 0 contour, one panel per branch.
+
+    Cells whose coupled loop did not converge (status ``not_converged``, their class read from
+    the best iterate) carry a small open circle; on a two-branch map the cells whose branches
+    land on different attractors are hatched."""
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -356,6 +360,7 @@ def _plot_map(data: dict, out: Path) -> Path:
     x, scale_x, units_x = _scaled(x, units_x)
     y, scale_y, units_y = _scaled(y, units_y)
     edges_x, edges_y = _edges(x), _edges(y)
+    unconverged = False
     for b, (ax, name) in enumerate(zip(axes[0], names, strict=True)):
         codes = np.vectorize(classes.index)(grids[b]).astype(float)
         ax.pcolormesh(edges_x, edges_y, codes, cmap=cmap, vmin=-0.5, vmax=len(classes) - 0.5,
@@ -363,6 +368,11 @@ def _plot_map(data: dict, out: Path) -> Path:
         if differ is not None and differ.any():
             ax.pcolor(edges_x, edges_y, np.ma.masked_where(~differ, differ.astype(float)),
                       hatch="////", facecolor="none", edgecolor="0.15", linewidth=0.0)  # fmt: skip
+        status = np.asarray(data["status"][b] if branched else data["status"]).astype(str)
+        rows, cols = np.nonzero(status == "not_converged")
+        if rows.size:
+            unconverged = True
+            ax.plot(x[cols], y[rows], "o", ms=2.0, mfc="white", mec="k", mew=0.5, ls="none")
         lyap = data["lyapunov"][b] if branched else data["lyapunov"]
         if np.isfinite(lyap).sum() >= 4 and len(x) > 1 and len(y) > 1:
             field = np.where(np.isfinite(lyap), lyap, np.nan)
@@ -380,6 +390,9 @@ def _plot_map(data: dict, out: Path) -> Path:
     if differ is not None and differ.any():
         handles.append(Patch(facecolor="none", edgecolor="0.15", hatch="////",
                              label="branches differ"))  # fmt: skip
+    if unconverged:
+        handles.append(plt.Line2D([], [], marker="o", ms=3.0, mfc="white", mec="k", mew=0.5,
+                                  ls="none", label="coupled loop not converged"))  # fmt: skip
     # outside the axes, below them: the constrained layout makes room for every row
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5),
                fontsize=8, frameon=False)  # fmt: skip

@@ -88,7 +88,7 @@ def test_long_periods_share_one_legend_class():
 def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
     """A map near chaos (the calibrated drive's coupled map holds 31 classes, period-1 to
     period-123) drew its legend over the axis labels: the legend now sits outside every axes,
-    tick labels included, and holds at most DISTINCT_PERIODS + 5 entries."""
+    tick labels included, and holds at most DISTINCT_PERIODS + 6 entries."""
     import matplotlib.pyplot as plt
 
     import facegear_cli.plot as plot
@@ -101,7 +101,7 @@ def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
         "parameter_x": np.linspace(1000.0, 9000.0, 15),
         "parameter_y": np.linspace(5e8, 2e9, 12),
         "motion": motion,
-        "status": np.full(motion.shape, "ok"),
+        "status": np.where(rng.random(motion.shape) < 0.2, "not_converged", "ok"),
         "lyapunov": rng.normal(size=motion.shape),
         "attrs": {
             "map_x_key": "operating.pinion_speed_rpm",
@@ -124,7 +124,9 @@ def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
         renderer = fig.canvas.get_renderer()
         (legend,) = fig.legends
         box = legend.get_window_extent(renderer)
-        assert len(legend.get_texts()) <= plot.DISTINCT_PERIODS + 5  # + long, 2 others, λ = 0
+        texts = [t.get_text() for t in legend.get_texts()]
+        assert len(texts) <= plot.DISTINCT_PERIODS + 6  # + long, 2 others, λ = 0, unconverged
+        assert "coupled loop not converged" in texts  # the loop's failures are marked
         for ax in fig.axes:
             assert not box.overlaps(ax.get_tightbbox(renderer))
         assert box.y0 >= 0.0  # on the canvas
