@@ -16,7 +16,8 @@ The multigrid machinery (levels, FAS cycles, line relaxation, convergence measur
   returned (:func:`_solve_frame`);
 * stopping: by default at discretization accuracy, when the residual is below half the
   fine-grid truncation error estimated from the FAS relative truncation error tau_h^2h
-  (``multigrid.truncation_error``) and the load error below 1e-3; an explicit ``tolerance``
+  (``multigrid.truncation_error``; the lowest estimate of the last TARGET_WINDOW cycles, see
+  :func:`_fine_iterations`) and the load error below 1e-3; an explicit ``tolerance``
   replaces both targets; the residual is measured as the mean pressure correction |r|/D
   (``multigrid.correction_norm``), the cycling is steered by the flux residual
   (``multigrid.residual_norm``); a cycle that does not reduce the residual by CYCLE_GAIN drops
@@ -93,6 +94,7 @@ THERMAL_PRESSURE_TOLERANCE = 3.0e-5  # pressure correction [p_H] inside the ther
 
 FIRST_FRAME_CYCLES = 12  # cycles in the first frame before an oblique solve tries the other
 
+TARGET_WINDOW = 3  # cycles whose lowest truncation-error estimate sets the residual target
 RESIDUAL_CEILING = 1.0e-3  # largest residual target at discretization accuracy [p_H]
 
 
@@ -572,6 +574,14 @@ def _fine_iterations(prob, levels, st, numerics, warm=False):
     (RELAX_PROGRESS; the retry of :func:`_solve_frame` then takes over). Severe contacts on
     fine grids (Moes M = 1000, L = 20 on 513^2) converge this way: the correction falls by a
     few percent a cycle while the flux residual wanders.
+    At discretization accuracy the residual target is the lowest of the last TARGET_WINDOW
+    cycles' estimates (:func:`_targets`): the estimate is taken from the iterate, and on a
+    rough one it scatters from cycle to cycle (a cold 257 x 129 solve of Moes M = 3000,
+    L = 20, R_y/R_x = 300: 3.2e-4 to 1e-3 p_H over cycles 9-16), so the first cycle whose
+    estimate jumped above the correction stopped the solve with a film 7.4 % above the
+    discrete solution; with the window its first attempt does not stop, the retry converges
+    and the film is within 0.2 %. A converged iterate's estimate is steady, so the window
+    costs nothing there.
     Returns (cycles, work units, converged, residual, load error, residual target).
     """
     fi = len(levels) - 1
@@ -587,6 +597,7 @@ def _fine_iterations(prob, levels, st, numerics, warm=False):
         prev = measure(prob, levels[-1], st)
         best = (prev, st.P.copy(), st.H0)
     best_correction = math.inf
+    recent: list[float] = []  # residual targets of the last accepted cycles
     stale = 0
     target = numerics.tolerance if numerics.tolerance is not None else math.nan
     it = 0
@@ -627,6 +638,8 @@ def _fine_iterations(prob, levels, st, numerics, warm=False):
             if stale >= RELAX_PATIENCE:
                 break  # plain relaxation that stopped improving: give the retry its turn
         target, load_target = _targets(prob, levels, st, m, numerics)
+        recent = (recent + [target])[-TARGET_WINDOW:]
+        target = min(recent)  # an estimate from a rough iterate scatters: take the lowest
         if m.correction < target and abs(m.load_error) < load_target:
             conv = True
             break

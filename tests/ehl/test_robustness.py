@@ -189,6 +189,20 @@ def test_failed_solve_reports_the_attempt_nearer_to_the_discrete_solution():
 
 
 @pytest.mark.slow
+def test_a_rough_iterate_does_not_stop_at_discretization_accuracy():
+    # the same contact solved cold to discretization accuracy: the truncation-error estimate of
+    # the rough first attempt scattered over 3.2e-4 - 1e-3 p_H from cycle to cycle, and the
+    # cycle where it jumped above the correction (16, "8.6e-04 below 8.6e-04") ended the solve
+    # "converged" with a film 7.4% above the discrete solution (1.6214e-6 m, previous test).
+    # The target is now the lowest estimate of the last TARGET_WINDOW cycles.
+    con, lub, _ = moes_contact(3000.0, 20.0, ratio=300.0)
+    num = EhlNumerics(grid=(257, 129), domain=(-5.45, 5.45 / 3.0, 3.67), max_cycles=30)
+    sol = solve_contact(con, lub, num)
+    assert sol.converged, sol.message
+    assert sol.central_film_thickness == pytest.approx(1.6214e-6, rel=0.01)
+
+
+@pytest.mark.slow
 def test_slow_plain_relaxation_is_not_cut_off():
     # Moes M = 1000, L = 20 on 513^2: every coarse level is dropped by cycle 13 and plain
     # relaxation then lowers the pressure correction by 1-4% a cycle while the flux residual
