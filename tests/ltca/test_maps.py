@@ -396,8 +396,13 @@ def _bump_in_speed(load, speed, _geometry=None):
 
 
 def _bump_in_load(load, speed, _geometry=None):
+    # a friction feature in the load that five loads (1.0 apart in ln F) miss by 18-22 % and
+    # nine (0.5 apart) resolve to 0.4-1.5 %, wherever the self-check's random points fall (16
+    # seeds of the check's generator; a narrower bump, exp(-6 x^2) cos(4 x), left 4-16 % after
+    # the refinement and failed for 3 of the 16: the points are seeded by the map's key, so
+    # the test changed its verdict whenever a rule entered the key)
     x = np.log(load / 6000.0)
-    return 0.03 * (speed / 300.0) ** -0.1 * (1.0 + 0.6 * np.exp(-6.0 * x * x) * np.cos(4.0 * x))
+    return 0.03 * (speed / 300.0) ** -0.1 * (1.0 + 0.6 * np.exp(-1.5 * x * x) * np.cos(2.0 * x))
 
 
 def test_leave_one_out_ranks_the_axis_that_misses(monkeypatch):
@@ -441,7 +446,7 @@ def test_a_check_missed_between_loads_refines_the_loads(monkeypatch):
     spec, rmap = _analytic_map(monkeypatch, _bump_in_load, "mesh.map_speeds=3", "mesh.map_loads=5")
     assert rmap.check["refined_axis"] == "loads"
     assert rmap.loads.size == 9 and rmap.speeds.size == 3
-    assert rmap.check["errors"]["friction"] < rmap.check["unrefined_errors"]["friction"]
+    assert rmap.check["errors"]["friction"] < 0.25 * rmap.check["unrefined_errors"]["friction"]
 
 
 def _wavy_along_the_path(load, speed, geometry):
