@@ -272,6 +272,7 @@ def _plot_bifurcation(data: dict, out: Path, point: int | None) -> Path:
     names = list(data["branch"]) if branched else [""]
     markers = {"": ".", "up": ".", "down": "x"}
     seen = set()
+    marked = False  # a not-converged point drawn (one legend entry)
     for b, name in enumerate(names):
         pick = (lambda a, b=b: a[b]) if branched else (lambda a: a)
         sections = pick(data["poincare"])[:, :, 0]
@@ -306,11 +307,18 @@ def _plot_bifurcation(data: dict, out: Path, point: int | None) -> Path:
             c=[_colour(m) for m in motion_sorted[finite]],
             zorder=3,
         )
+        # points whose coupled loop did not converge (class read from the best iterate)
+        unconverged = finite & (pick(data["status"])[order] == "not_converged")
+        if unconverged.any():
+            band.plot(par[order][unconverged], lyap[unconverged], "o", ms=5.0, mfc="none",
+                      mec="k", mew=0.7, ls="none", zorder=4,
+                      label=None if marked else "coupled loop not converged")  # fmt: skip
+            marked = True
     band.axhline(0.0, color="k", lw=0.8)
     top.set_ylabel(r"Poincaré $x_{mesh}$ = $\delta / b_c$ [-]")
     if seen:
         top.legend(loc="best", fontsize=8, markerscale=8, frameon=True)
-    if branched:
+    if branched or marked:
         band.legend(loc="best", fontsize=7, frameon=True)
     band.set_ylabel(r"$\lambda_1$ [1/period]")
     band.set_xlabel(_label(data))

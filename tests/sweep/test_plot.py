@@ -132,3 +132,40 @@ def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
         assert box.y0 >= 0.0  # on the canvas
     finally:
         plt.close(fig)
+
+
+def test_bifurcation_diagram_marks_points_whose_loop_did_not_converge(monkeypatch, tmp_path):
+    import matplotlib.pyplot as plt
+
+    import facegear_cli.plot as plot
+
+    rng = np.random.default_rng(5)
+    n = 20
+    status = np.full(n, "ok", dtype="U16")
+    status[[4, 9]] = "not_converged"
+    data = {
+        "parameter": np.linspace(1000.0, 9000.0, n),
+        "poincare": rng.normal(size=(n, 16, 10)),
+        "motion": np.full(n, "period-1"),
+        "status": status,
+        "lyapunov": -rng.random(n),
+        "attrs": {"sweep_key": "operating.pinion_speed_rpm"},
+        "units": {"parameter": "rpm"},
+    }
+    kept = {}
+
+    def keep(fig, out):
+        kept["fig"] = fig
+        return out
+
+    monkeypatch.setattr(plot, "_save", keep)
+    plot._plot_bifurcation(data, tmp_path / "b.png", None)
+    fig = kept["fig"]
+    try:
+        band = fig.axes[1]
+        texts = [t.get_text() for t in band.get_legend().get_texts()]
+        assert texts == ["coupled loop not converged"]
+        (circles,) = [line for line in band.get_lines() if line.get_label() == texts[0]]
+        np.testing.assert_allclose(circles.get_xdata(), data["parameter"][[4, 9]])
+    finally:
+        plt.close(fig)
