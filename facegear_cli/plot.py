@@ -25,6 +25,9 @@ MOTION_COLOURS = {
     "unresolved": "#7f7f7f",
     LONG_PERIODS: "#000000",
 }
+# a point whose coupled loop did not converge (its class is the best iterate's): an open circle
+UNCONVERGED_LABEL = "coupled loop not converged"
+_UNCONVERGED = {"marker": "o", "ls": "none", "mfc": "none", "mec": "k", "mew": 0.6}
 # period-3 ... period-DISTINCT_PERIODS
 _HIGHER_PERIODS = ("#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#aec7e8")
 _KEY_LABELS = {
@@ -310,9 +313,8 @@ def _plot_bifurcation(data: dict, out: Path, point: int | None) -> Path:
         # points whose coupled loop did not converge (class read from the best iterate)
         unconverged = finite & (pick(data["status"])[order] == "not_converged")
         if unconverged.any():
-            band.plot(par[order][unconverged], lyap[unconverged], "o", ms=5.0, mfc="none",
-                      mec="k", mew=0.7, ls="none", zorder=4,
-                      label=None if marked else "coupled loop not converged")  # fmt: skip
+            band.plot(par[order][unconverged], lyap[unconverged], ms=5.0, zorder=4,
+                      label=None if marked else UNCONVERGED_LABEL, **_UNCONVERGED)  # fmt: skip
             marked = True
     band.axhline(0.0, color="k", lw=0.8)
     top.set_ylabel(r"Poincaré $x_{mesh}$ = $\delta / b_c$ [-]")
@@ -348,16 +350,18 @@ def _plot_map(data: dict, out: Path) -> Path:
     branched = "branch" in data
     # cells whose two branches land on different attractors, hatched on both panels
     differ = map_coexistence(data)[0] if branched else None
+    if differ is not None and not differ.any():
+        differ = None
     names = list(data["branch"]) if branched else [""]
     fig, axes = plt.subplots(
         1, len(names), figsize=(6.3 if len(names) == 1 else 9.5, 4.6), squeeze=False,
         sharey=True, layout="constrained",
     )  # fmt: skip
-    grids = []
+    grids, statuses = [], []
     for b in range(len(names)):
         motion = data["motion"][b] if branched else data["motion"]
-        status = data["status"][b] if branched else data["status"]
-        grids.append(_lumped(point_labels(motion, status)))
+        statuses.append(np.asarray(data["status"][b] if branched else data["status"]).astype(str))
+        grids.append(_lumped(point_labels(motion, statuses[b])))
     classes = sorted({c for g in grids for c in g.ravel().tolist()}, key=_motion_order)
     colours = _distinct_colours(classes)
     cmap = ListedColormap([colours[c] for c in classes])
@@ -373,14 +377,13 @@ def _plot_map(data: dict, out: Path) -> Path:
         codes = np.vectorize(classes.index)(grids[b]).astype(float)
         ax.pcolormesh(edges_x, edges_y, codes, cmap=cmap, vmin=-0.5, vmax=len(classes) - 0.5,
                       shading="flat")  # fmt: skip
-        if differ is not None and differ.any():
+        if differ is not None:
             ax.pcolor(edges_x, edges_y, np.ma.masked_where(~differ, differ.astype(float)),
                       hatch="////", facecolor="none", edgecolor="0.15", linewidth=0.0)  # fmt: skip
-        status = np.asarray(data["status"][b] if branched else data["status"]).astype(str)
-        rows, cols = np.nonzero(status == "not_converged")
+        rows, cols = np.nonzero(statuses[b] == "not_converged")
         if rows.size:
             unconverged = True
-            ax.plot(x[cols], y[rows], "o", ms=2.0, mfc="white", mec="k", mew=0.5, ls="none")
+            ax.plot(x[cols], y[rows], ms=2.0, **_UNCONVERGED)
         lyap = data["lyapunov"][b] if branched else data["lyapunov"]
         if np.isfinite(lyap).sum() >= 4 and len(x) > 1 and len(y) > 1:
             field = np.where(np.isfinite(lyap), lyap, np.nan)
@@ -395,12 +398,11 @@ def _plot_map(data: dict, out: Path) -> Path:
     axes[0][0].set_ylabel(_axis_label(key_y, units_y))
     handles = [Patch(facecolor=colours[c], edgecolor="0.5", label=c) for c in classes]
     handles.append(plt.Line2D([], [], color="k", lw=1.1, label=r"$\lambda_1 = 0$"))
-    if differ is not None and differ.any():
+    if differ is not None:
         handles.append(Patch(facecolor="none", edgecolor="0.15", hatch="////",
                              label="branches differ"))  # fmt: skip
     if unconverged:
-        handles.append(plt.Line2D([], [], marker="o", ms=3.0, mfc="white", mec="k", mew=0.5,
-                                  ls="none", label="coupled loop not converged"))  # fmt: skip
+        handles.append(plt.Line2D([], [], ms=3.0, label=UNCONVERGED_LABEL, **_UNCONVERGED))
     # outside the axes, below them: the constrained layout makes room for every row
     fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5),
                fontsize=8, frameon=False)  # fmt: skip

@@ -32,6 +32,7 @@ The multigrid machinery (levels, FAS cycles, line relaxation, convergence measur
 
 from __future__ import annotations
 
+import collections
 import functools
 import logging
 import math
@@ -96,6 +97,15 @@ FIRST_FRAME_CYCLES = 12  # cycles in the first frame before an oblique solve tri
 
 TARGET_WINDOW = 3  # cycles whose lowest truncation-error estimate sets the residual target
 RESIDUAL_CEILING = 1.0e-3  # largest residual target at discretization accuracy [p_H]
+
+# The stop at discretization accuracy as a whole (_targets, _fine_iterations): what a cache of
+# solutions depends on besides the numerics' own fields (the EHL maps' key names it)
+STOP_RULE = {
+    "truncation_fraction": DISCRETIZATION_FRACTION,
+    "target_window": TARGET_WINDOW,
+    "residual_ceiling": RESIDUAL_CEILING,
+    "load_tolerance": LOAD_TOLERANCE,
+}
 
 
 def _validate(contact, lubricant, numerics):
@@ -597,7 +607,7 @@ def _fine_iterations(prob, levels, st, numerics, warm=False):
         prev = measure(prob, levels[-1], st)
         best = (prev, st.P.copy(), st.H0)
     best_correction = math.inf
-    recent: list[float] = []  # residual targets of the last accepted cycles
+    recent = collections.deque(maxlen=TARGET_WINDOW)  # targets of the last accepted cycles
     stale = 0
     target = numerics.tolerance if numerics.tolerance is not None else math.nan
     it = 0
@@ -638,7 +648,7 @@ def _fine_iterations(prob, levels, st, numerics, warm=False):
             if stale >= RELAX_PATIENCE:
                 break  # plain relaxation that stopped improving: give the retry its turn
         target, load_target = _targets(prob, levels, st, m, numerics)
-        recent = (recent + [target])[-TARGET_WINDOW:]
+        recent.append(target)
         target = min(recent)  # an estimate from a rough iterate scatters: take the lowest
         if m.correction < target and abs(m.load_error) < load_target:
             conv = True

@@ -66,7 +66,7 @@ from scipy.interpolate import CubicSpline, make_interp_spline
 
 from facegear_cli.ehl import Contact, EhlNumerics, Lubricant, Solid, solve_contact
 from facegear_cli.ehl.auto import DOMAIN_RULE, auto_domain
-from facegear_cli.ehl.solver import TARGET_WINDOW
+from facegear_cli.ehl.solver import STOP_RULE
 from facegear_cli.ehl.thermal import COUPLING_RULE
 from facegear_cli.ltca import _kernels
 from facegear_cli.ltca.dry import solve_dry_contact
@@ -272,8 +272,7 @@ class MapSpec:
                 "refinement": "loads, once",
                 "dry_grid": DRY_GRID,
                 "domain": DOMAIN_RULE,
-                # the solver's stop at discretization accuracy (its residual target's window)
-                "ehl_target_window": TARGET_WINDOW,
+                "ehl_stop": STOP_RULE,  # the solver's stop at discretization accuracy
                 # the thermal coupling's rules change the thermal maps alone
                 **(
                     {"thermal_coupling": COUPLING_RULE}

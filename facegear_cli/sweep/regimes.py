@@ -104,20 +104,31 @@ def regimes(parameter, motion, status=None) -> list[Regime]:
 # --------------------------------------------------------------------------------------------
 # Sweeps: branches, coexistence, boundaries, bifurcations
 # --------------------------------------------------------------------------------------------
+_POINT_KEYS = (
+    "motion", "status", "period", "poincare", "floquet_multipliers", "lyapunov",
+    "coupling_residual",
+)  # fmt: skip
+
+
+def _branch_arrays(data: dict, b: int, select) -> dict:
+    """Per-point arrays of branch ``b`` (the file's, without a branch axis), each passed through
+    ``select`` (an ordering, a flattening of a map), and their class ``label``."""
+    arrays = {}
+    for key in _POINT_KEYS:
+        if key in data:
+            arrays[key] = select(data[key][b] if "branch" in data else data[key])
+    arrays["label"] = point_labels(arrays["motion"], arrays["status"])
+    return arrays
+
+
 def _branches(data: dict) -> list[tuple[str, dict]]:
     """(label, per-point arrays) of each branch of a sweep file, in parameter order."""
     names = ["up", "down"] if "branch" in data else [str(data["attrs"].get("continuation", ""))]
-    order = np.argsort(np.asarray(data["parameter"], dtype=np.float64), kind="stable")
+    parameter = np.asarray(data["parameter"], dtype=np.float64)
+    order = np.argsort(parameter, kind="stable")
     out = []
     for b, name in enumerate(names):
-        arrays = {"parameter": np.asarray(data["parameter"], dtype=np.float64)[order]}
-        for key in ("motion", "status", "period", "poincare", "floquet_multipliers", "lyapunov",
-                    "coupling_residual"):  # fmt: skip
-            if key not in data:
-                continue
-            values = data[key][b] if "branch" in data else data[key]
-            arrays[key] = values[order]
-        arrays["label"] = point_labels(arrays["motion"], arrays["status"])
+        arrays = {"parameter": parameter[order], **_branch_arrays(data, b, lambda v: v[order])}
         out.append((name if name not in ("", "none") else "", arrays))
     return out
 
@@ -454,19 +465,12 @@ def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
     import scipy.ndimage
 
     n_y, n_x = np.shape(data["motion"])[1:3]
-    flat = []
-    for b in range(2):
-        arrays = {
-            "label": point_labels(data["motion"][b], data["status"][b]).reshape(-1),
-            "period": np.asarray(data["period"][b]).reshape(-1),
-            "poincare": np.asarray(data["poincare"][b]).reshape(
-                n_y * n_x, *np.shape(data["poincare"])[3:]
-            ),
-        }
-        if "coupling_residual" in data:
-            arrays["coupling_residual"] = np.asarray(data["coupling_residual"][b]).reshape(-1)
-        flat.append(arrays)
-    up, down = flat
+
+    def cells(values):  # (n_y, n_x, ...) -> (n_y * n_x, ...), row by row
+        values = np.asarray(values)
+        return values.reshape(n_y * n_x, *values.shape[2:])
+
+    up, down = (_branch_arrays(data, b, cells) for b in range(2))
     finished = (up["label"] != "unfinished") & (down["label"] != "unfinished")
     differ = np.array([bool(done) and not _same(up, down, i) for i, done in enumerate(finished)])
     total = int(finished.sum())

@@ -85,7 +85,22 @@ def test_long_periods_share_one_legend_class():
     assert len(set(colours)) == len(colours)
 
 
-def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figure a plot function drew, kept open instead of saved and closed (``["fig"]``)."""
+    import facegear_cli.plot as plot
+
+    kept = {}
+
+    def keep(fig, out):
+        kept["fig"] = fig
+        return out
+
+    monkeypatch.setattr(plot, "_save", keep)
+    return kept
+
+
+def test_map_legend_stays_off_the_axes(drawn, tmp_path):
     """A map near chaos (the calibrated drive's coupled map holds 31 classes, period-1 to
     period-123) drew its legend over the axis labels: the legend now sits outside every axes,
     tick labels included, and holds at most DISTINCT_PERIODS + 6 entries."""
@@ -109,16 +124,8 @@ def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
         },
         "units": {"parameter_x": "rpm", "parameter_y": "N/m"},
     }
-    kept = {}
-
-    def keep(fig, out):
-        kept["fig"] = fig
-        fig.savefig(out)
-        return out
-
-    monkeypatch.setattr(plot, "_save", keep)
     plot._plot_map(data, tmp_path / "m.png")
-    fig = kept["fig"]
+    fig = drawn["fig"]
     try:
         fig.canvas.draw()
         renderer = fig.canvas.get_renderer()
@@ -134,7 +141,7 @@ def test_map_legend_stays_off_the_axes(monkeypatch, tmp_path):
         plt.close(fig)
 
 
-def test_bifurcation_diagram_marks_points_whose_loop_did_not_converge(monkeypatch, tmp_path):
+def test_bifurcation_diagram_marks_points_whose_loop_did_not_converge(drawn, tmp_path):
     import matplotlib.pyplot as plt
 
     import facegear_cli.plot as plot
@@ -152,15 +159,8 @@ def test_bifurcation_diagram_marks_points_whose_loop_did_not_converge(monkeypatc
         "attrs": {"sweep_key": "operating.pinion_speed_rpm"},
         "units": {"parameter": "rpm"},
     }
-    kept = {}
-
-    def keep(fig, out):
-        kept["fig"] = fig
-        return out
-
-    monkeypatch.setattr(plot, "_save", keep)
     plot._plot_bifurcation(data, tmp_path / "b.png", None)
-    fig = kept["fig"]
+    fig = drawn["fig"]
     try:
         band = fig.axes[1]
         texts = [t.get_text() for t in band.get_legend().get_texts()]
