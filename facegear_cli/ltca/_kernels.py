@@ -10,9 +10,10 @@ Curves
 ------
 A *curve* is a cubic spline in ``x = ln F`` given by scipy's piecewise-polynomial coefficients
 ``c[k, i, j]`` (``k`` = power from 3 down to 0 of ``x - x_i``, interval ``i``, curve ``j``; the
-breakpoints ``x`` are shared by all curves). Outside ``[x_0, x_n]`` a curve keeps its end value
-and its slope in ``x`` is zero (the constant continuation of the smart variables of
-:mod:`facegear_cli.ltca.sharing`).
+breakpoints ``x`` are shared by all curves). Outside ``[x_0, x_n]`` a curve leaves its end with
+its end slope and flattens within ``TAIL`` (:func:`cubic_value`): value and slope are continuous,
+so are the pair deflection's slope and the tangent stiffness the LTCA takes from it (the
+continuation of the smart variables of :mod:`facegear_cli.ltca.sharing`).
 
 Pair deflection (paper Eq. 24-28), with the smart variables of the response maps::
 
@@ -21,7 +22,8 @@ Pair deflection (paper Eq. 24-28), with the smart variables of the response maps
 ``g`` the global compliance of both teeth [m/N], ``e`` the local elastic approach over F^(2/3),
 ``l`` the log of the central film [ln m], ``t`` the thermal profile deformation over F^(1/2)
 (the flash temperature grows about as the square root of the load) and ``s`` the unloaded
-separation [m]. ``D`` increases with ``F`` and ``D(0) = s - exp(l(x_0))``.
+separation [m]. ``D`` increases with ``F`` and ``D(0) = s - exp(l(-inf))``, the film of the
+continuation at vanishing load.
 """
 
 from __future__ import annotations
@@ -51,22 +53,36 @@ def _interval(xb, x):
     return lo
 
 
+TAIL = 1.0
+"""Length in ``ln F`` over which a curve's continuation outside the map keeps its end slope."""
+
+
 @njit
 def cubic_value(xb, coef, j, x):
-    """Value and x-slope of curve ``j`` at ``x`` (constant continuation outside)."""
+    """Value and x-slope of curve ``j`` at ``x``, continued C1 outside ``[xb[0], xb[-1]]``.
+
+    Outside, the curve leaves its end with its end slope ``s`` and flattens over ``TAIL``:
+    ``v(x) = v_end + s TAIL tanh((x - x_end) / TAIL)``, so value and slope are continuous and the
+    curve tends to ``v_end +- s TAIL`` far away.
+    """
     n = xb.size - 1
-    if x <= xb[0]:
-        return coef[3, 0, j], 0.0
-    if x >= xb[n]:
-        d = xb[n] - xb[n - 1]
-        c = coef[:, n - 1, j]
-        return ((c[0] * d + c[1]) * d + c[2]) * d + c[3], 0.0
-    i = _interval(xb, x)
-    d = x - xb[i]
+    if x < xb[0]:
+        return _tail(coef[3, 0, j], coef[2, 0, j], x - xb[0])
+    i = n - 1 if x > xb[n] else _interval(xb, x)
+    d = min(x, xb[n]) - xb[i]
     c = coef[:, i, j]
     value = ((c[0] * d + c[1]) * d + c[2]) * d + c[3]
     slope = (3.0 * c[0] * d + 2.0 * c[1]) * d + c[2]
+    if x > xb[n]:
+        return _tail(value, slope, x - xb[n])
     return value, slope
+
+
+@njit
+def _tail(value, slope, distance):
+    """The continuation ``value + slope TAIL tanh(distance / TAIL)`` and its slope."""
+    t = math.tanh(distance / TAIL)
+    return value + slope * TAIL * t, slope * (1.0 - t * t)
 
 
 @njit
@@ -97,8 +113,8 @@ def pair_deflection(xb, cg, ce, cl, ct, j, separation, force):
 
 @njit
 def zero_load_deflection(xb, cl, j, separation):
-    """D(0) of the pair of curve ``j``: its separation less the film held at the lightest load."""
-    lf, _ = cubic_value(xb, cl, j, xb[0] - 1.0)
+    """D(0) of the pair of curve ``j``: its separation less the film at vanishing load."""
+    lf, _ = cubic_value(xb, cl, j, -math.inf)
     return separation - math.exp(lf)
 
 

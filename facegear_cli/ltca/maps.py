@@ -29,8 +29,9 @@ rises / F^(1/2), peak pressure and semi-axes / F^(1/3), centreline displacements
 friction itself has a kink where the Couette and rolling shears of Eq. 23 cross at small
 sliding; the traction components do not); cubic (not-a-knot) in w per
 branch, in ln F and, with four speeds or more, in ln speed (quadratic with three, linear with
-two). Beyond the loads of the map the smart variables keep their end values (Hertz-like
-continuation); the LTCA flags loads outside the map.
+two). Beyond the loads of the map the smart variables leave it with their end slopes and level
+off within one e-fold of load (a C1 continuation towards Hertz-like laws,
+``_kernels.cubic_value``); the LTCA flags loads outside the map.
 
 Build (:func:`build_response_map`): one task per (position, speed) column, the loads solved in
 ascending order, each EHL solve warm-started from the previous load (its pressure, and its

@@ -11,9 +11,13 @@ surfaces to the tooth centrelines, ``h`` the central film (Eq. 26), ``F^(1/2) t`
 profile deformation of both teeth (Eq. 25; the flash temperature grows about as F^(1/2)) and
 ``s`` the unloaded separation of the pair from the TCA.
 The curves are cubic splines in ``x`` through the values at the loads of the EHL maps; beyond
-them ``g``, ``e``, ``ln h`` and ``t`` keep their end values: below the lightest load the local
-approach follows Hertz's F^(2/3) through the map's first entry and the film stays at its value
-there, so that ``D_n(0) = s_n - h_n(x_0)`` and a pair takes up load from that deflection on.
+them ``g``, ``e``, ``ln h`` and ``t`` leave the map with their end slopes and level off within
+one e-fold of load (``_kernels.TAIL``): below the lightest load the local approach tends to
+Hertz's F^(2/3) and the film to a constant, so that ``D_n(0) = s_n - h_n(-inf)`` and a pair
+takes up load from that deflection on. The continuation is C1, so ``dD_n/dF`` (the tangent
+stiffness, and Newton's slope) has no jump where a load crosses the map's end; a constant
+continuation's did, and made the mesh stiffness of the coupled loop jump as a phase force
+crossed the LTCA's floor.
 
 Compatibility (Eq. 28): every loaded pair has the same deflection C; equilibrium (Eq. 29): the
 loads sum to the mesh force. :func:`share_load` solves both per phase by a safeguarded Newton

@@ -1,8 +1,8 @@
 """Load sharing of Eq. 28-29 on synthetic deflection laws.
 
 Kind 1/2 (reference solutions and invariants): linear springs and Hertz laws with closed-form
-sharing, pairs held open by an unloaded separation, the constant continuation below the
-lightest map load, and the Newton start. The laws are built from their parts exactly as the
+sharing, pairs held open by an unloaded separation, the continuation outside the map's loads
+(C1, levelling off), and the Newton start. The laws are built from their parts exactly as the
 LTCA builds them (:func:`facegear_cli.ltca.sharing.deflection_curves`).
 """
 
@@ -140,3 +140,31 @@ def test_unloaded_separation_from_transmission_error():
     np.testing.assert_allclose(s, [[0.0, 1e-5 * 0.156], [2e-5 * 0.156, 0.0], [0.0, 0.0]])
     zero = unloaded_separation(np.zeros((3, 2)), arm, active)
     np.testing.assert_array_equal(zero, 0.0)
+
+
+def test_the_laws_continue_smoothly_outside_the_map():
+    # _kernels.cubic_value: outside the map's loads a smart variable leaves with its end slope and
+    # levels off within TAIL, so dD/dF (the LTCA's tangent stiffness) is continuous where a pair
+    # load crosses the lightest or the heaviest map load. An EHL film h ~ F^-0.07
+    # (Hamrock-Dowson's load exponent -0.067) has ln h of slope -0.07: with a constant
+    # continuation dD/dF jumped by -h (-0.07) / F at the ends.
+    from facegear_cli.ltca._kernels import TAIL
+
+    h0 = 1e-6
+    film = (h0 * (LOADS / LOADS[0]) ** -0.07)[None, None, :] * np.ones((N_PHASE, 2, 1))
+    curves = deflection_curves(
+        LOADS,
+        global_compliance=np.full((N_PHASE, 2, LOADS.size), 2e-9),
+        elastic=np.full((N_PHASE, 2, 1), 1e-8) * LOADS ** (2.0 / 3.0),
+        film=film,
+        thermal=np.zeros((N_PHASE, 2, LOADS.size)),
+        separation=np.zeros((N_PHASE, 2)),
+        active=np.tile([True, False], (N_PHASE, 1)),
+    )
+    for end in (LOADS[0], LOADS[-1]):
+        below, above = share_load(end * (1 - 1e-7), curves), share_load(end * (1 + 1e-7), curves)
+        np.testing.assert_allclose(below.slope, above.slope, rtol=1e-5)
+        np.testing.assert_allclose(below.deflection, above.deflection, rtol=1e-5)
+    # far below the map the film levels off at h0 exp(0.07 TAIL): D(F -> 0) = -that
+    tiny = share_load(1e-6 * LOADS[0], curves)
+    np.testing.assert_allclose(tiny.deflection, -h0 * np.exp(0.07 * TAIL), rtol=1e-4)

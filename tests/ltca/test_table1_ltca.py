@@ -226,24 +226,29 @@ def test_thermal_profile_deformation_matches_a_hand_calculation(ehl_problem, tmp
     assert np.all(result.deflection < iso.deflection)
 
 
+def _thick_film(problem, factor: float = 40.0):
+    """The problem with its film ``factor`` times thicker (ln h shifted in the deflection laws)."""
+    coefficients = dict(problem.curves.coefficients)
+    log_film = coefficients["log_film"].copy()
+    log_film[3] += math.log(factor)  # constant term of every interval: h -> factor h
+    coefficients["log_film"] = log_film
+    return dataclasses.replace(
+        problem, curves=dataclasses.replace(problem.curves, coefficients=coefficients)
+    )
+
+
 def test_tangent_stiffness_where_the_film_outweighs_the_deflection(ehl_problem):
     # zero-force rule, second branch (problem module docstring): a film thicker than the
     # elastic deflection at F_floor makes C(F_floor) <= 0 and the secant meaningless; the
     # tangent dF/dC is taken there, positive and finite. A film 40x thicker than Table 1's
-    # (ln h shifted in the deflection laws) makes it happen.
-    coefficients = dict(ehl_problem.curves.coefficients)
-    log_film = coefficients["log_film"].copy()
-    log_film[3] += math.log(40.0)  # constant term of every interval: h -> 40 h
-    coefficients["log_film"] = log_film
-    thick = dataclasses.replace(
-        ehl_problem, curves=dataclasses.replace(ehl_problem.curves, coefficients=coefficients)
-    )
+    # makes it happen.
+    thick = _thick_film(ehl_problem)
     result = thick.solve(0.0)
     assert np.all(result.deflection <= 0.0) and result.tangent_stiffness.all()
     assert np.all(np.isfinite(result.stiffness)) and np.all(result.stiffness > 0.0)
     # the tangent stiffness is the inverse slope of C(F_m): a central difference agrees, at a
-    # force whose pair loads lie inside the map (at its lightest load the film's continuation
-    # has a kink in slope)
+    # force whose pair loads lie inside the map (outside, the continuation levels off within an
+    # e-fold of load, and a difference across the map's end mixes the two)
     f = 4.0 * FORCE_FLOOR * ehl_problem.static_force
     mid = thick.solve(f)
     assert mid.tangent_stiffness.all()
@@ -256,3 +261,19 @@ def test_tangent_stiffness_where_the_film_outweighs_the_deflection(ehl_problem):
         inside &= np.all((r.pair_load > 0) == (mid.pair_load > 0), axis=1)
     assert inside.sum() > 20  # a third of the 64 phases at least (28 measured)
     np.testing.assert_allclose(mid.stiffness[inside], 1.0 / slope[inside], rtol=0.01)
+
+
+@pytest.mark.parametrize("film_factor", [1.0, 40.0])
+def test_stiffness_is_continuous_in_the_force_at_the_floor(ehl_problem, film_factor):
+    # The coupled loop is a fixed point of the phase forces, and an impacting orbit takes the
+    # force of a phase through zero, so through F_floor: the stiffness must not jump there.
+    # Below the floor the mesh is the one at F_floor (the zero-force rule); just above, the
+    # single pair carries F > F_floor inside the map. The tangent at F_floor is the map's slope
+    # from inside; the constant continuation below the map has zero slope and gave a tangent
+    # 21 % stiffer at F_floor than just above it (measured at 8000 rpm in the coupled map).
+    problem = _thick_film(ehl_problem, film_factor)
+    floor = FORCE_FLOOR * problem.static_force
+    below, above = problem.solve(floor * (1.0 - 1e-9)), problem.solve(floor * (1.0 + 1e-7))
+    single = problem.in_contact.sum(axis=1) == 1
+    assert single.any() and (film_factor == 1.0 or below.tangent_stiffness[single].all())
+    np.testing.assert_allclose(below.stiffness, above.stiffness, rtol=1e-5)
