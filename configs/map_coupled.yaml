@@ -3,8 +3,8 @@
 # pinion speed (Fig. 11 range) along x, pinion support stiffness (Fig. 12 range) across the rows.
 # facegear map configs/map_coupled.yaml -o map.h5 --jobs 2 --continuation up
 # The EHL maps are those of speed.yaml (same drive, oil, speed range, 5 speeds, 18 positions):
-# built once (about 18 min cold on two cores), then shared through the cache; with them warm the
-# 41 x 41 map takes 7.8 min on two cores (2026-12-24). docs/maps-and-bifurcations.md reads it.
+# built once (18.5 min cold on two cores), then shared through the cache; with them warm the
+# 41 x 41 map takes 6.4 min on two cores (2026-12-24). docs/maps-and-bifurcations.md reads it.
 base: paper_calibrated.yaml
 mesh:
   source: ltca
