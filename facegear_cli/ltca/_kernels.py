@@ -40,7 +40,7 @@ NO_PAIR = 2
 
 @njit
 def _interval(xb, x):
-    """Index i of the interval [xb[i], xb[i+1]] holding x (x inside the breakpoints)."""
+    """Index i of the interval [xb[i], xb[i+1]] holding x (x >= xb[0]; n - 1 for x >= xb[n])."""
     n = xb.size - 1
     lo = 0
     hi = n
@@ -68,7 +68,7 @@ def cubic_value(xb, coef, j, x):
     n = xb.size - 1
     if x < xb[0]:
         return _tail(coef[3, 0, j], coef[2, 0, j], x - xb[0])
-    i = n - 1 if x > xb[n] else _interval(xb, x)
+    i = _interval(xb, x)  # n - 1 at and beyond the last breakpoint
     d = min(x, xb[n]) - xb[i]
     c = coef[:, i, j]
     value = ((c[0] * d + c[1]) * d + c[2]) * d + c[3]

@@ -427,8 +427,6 @@ def map_summary(data: dict, branch: int = 0) -> tuple[dict, list[dict]]:
     Fractions are of the finished cells. A region is a 4-connected set of cells of one class
     (scipy.ndimage.label): ``{motion, cells, x: [min, max], y: [min, max]}``, largest first.
     """
-    import scipy.ndimage
-
     motion = data["motion"][branch] if "branch" in data else data["motion"]
     status = data["status"][branch] if "branch" in data else data["status"]
     grid = point_labels(motion, status)
@@ -440,19 +438,30 @@ def map_summary(data: dict, branch: int = 0) -> tuple[dict, list[dict]]:
     for name in sorted(set(grid[finished].tolist())):
         mask = grid == name
         fractions[name] = float(mask.sum()) / total if total else 0.0
-        lab, n = scipy.ndimage.label(mask)
-        for k in range(1, n + 1):
-            rows, cols = np.nonzero(lab == k)
-            regions.append(
-                {
-                    "motion": name,
-                    "cells": int(rows.size),
-                    "x": [float(x[cols].min()), float(x[cols].max())],
-                    "y": [float(y[rows].min()), float(y[rows].max())],
-                }
-            )
+        regions += [{"motion": name, **entry} for _, entry in _regions(mask, x, y)]
     regions.sort(key=lambda r: (-r["cells"], r["motion"]))
     return fractions, regions
+
+
+def _regions(mask: np.ndarray, x, y):
+    """The 4-connected regions of an (n_y, n_x) mask (scipy.ndimage.label), one by one.
+
+    Yields ``(flat, {cells, x: [min, max], y: [min, max]})`` with ``flat`` the region's cell
+    indices ``row * n_x + col``.
+    """
+    import scipy.ndimage
+
+    lab, n = scipy.ndimage.label(mask)
+    for k in range(1, n + 1):
+        rows, cols = np.nonzero(lab == k)
+        yield (
+            rows * mask.shape[1] + cols,
+            {
+                "cells": int(rows.size),
+                "x": [float(x[cols].min()), float(x[cols].max())],
+                "y": [float(y[rows].min()), float(y[rows].max())],
+            },
+        )
 
 
 def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
@@ -462,8 +471,6 @@ def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
     branches, and their 4-connected regions ``{cells, x: [min, max], y: [min, max], up: [...],
     down: [...]}`` (the classes of each branch in the region), largest first.
     """
-    import scipy.ndimage
-
     n_y, n_x = np.shape(data["motion"])[1:3]
 
     def cells(values):  # (n_y, n_x, ...) -> (n_y * n_x, ...), row by row
@@ -476,21 +483,14 @@ def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
     total = int(finished.sum())
     fraction = float(differ.sum()) / total if total else 0.0
     differ = differ.reshape(n_y, n_x)
-    x, y = data["parameter_x"], data["parameter_y"]
-    regions = []
-    lab, n = scipy.ndimage.label(differ)
-    for k in range(1, n + 1):
-        rows, cols = np.nonzero(lab == k)
-        cells = rows * n_x + cols
-        regions.append(
-            {
-                "cells": int(rows.size),
-                "x": [float(x[cols].min()), float(x[cols].max())],
-                "y": [float(y[rows].min()), float(y[rows].max())],
-                "up": sorted(set(up["label"][cells].tolist())),
-                "down": sorted(set(down["label"][cells].tolist())),
-            }
-        )
+    regions = [
+        {
+            **entry,
+            "up": sorted(set(up["label"][flat].tolist())),
+            "down": sorted(set(down["label"][flat].tolist())),
+        }
+        for flat, entry in _regions(differ, data["parameter_x"], data["parameter_y"])
+    ]
     regions.sort(key=lambda r: (-r["cells"], r["x"][0], r["y"][0]))
     return differ, fraction, regions
 

@@ -21,8 +21,9 @@ N_PHASE = 16
 
 
 def _curves(global_c=(2e-9, 3e-9), hertz=(0.0, 0.0), film=(0.0, 0.0), separation=(0.0, 0.0),
-            thermal=(0.0, 0.0), active_second=None):  # fmt: skip
-    """Two pairs: D_n = g_n F + e_n F^(2/3) - h_n + t_n F^(1/2) + s_n at every phase."""
+            thermal=(0.0, 0.0), active_second=None, film_power=0.0):  # fmt: skip
+    """Two pairs: D_n = g_n F + e_n F^(2/3) - h_n F^film_power + t_n F^(1/2) + s_n at every
+    phase."""
     shape = (N_PHASE, 2, LOADS.size)
 
     def part(values, power):
@@ -38,7 +39,7 @@ def _curves(global_c=(2e-9, 3e-9), hertz=(0.0, 0.0), film=(0.0, 0.0), separation
         LOADS,
         global_compliance=part(global_c, 0.0),
         elastic=part(hertz, 2.0 / 3.0),
-        film=part(film, 0.0),
+        film=part(film, film_power),
         thermal=part(thermal, 0.5),
         separation=np.tile(np.asarray(separation, dtype=float), (N_PHASE, 1)),
         active=active,
@@ -150,17 +151,9 @@ def test_the_laws_continue_smoothly_outside_the_map():
     # continuation dD/dF jumped by -h (-0.07) / F at the ends.
     from facegear_cli.ltca._kernels import TAIL
 
-    h0 = 1e-6
-    film = (h0 * (LOADS / LOADS[0]) ** -0.07)[None, None, :] * np.ones((N_PHASE, 2, 1))
-    curves = deflection_curves(
-        LOADS,
-        global_compliance=np.full((N_PHASE, 2, LOADS.size), 2e-9),
-        elastic=np.full((N_PHASE, 2, 1), 1e-8) * LOADS ** (2.0 / 3.0),
-        film=film,
-        thermal=np.zeros((N_PHASE, 2, LOADS.size)),
-        separation=np.zeros((N_PHASE, 2)),
-        active=np.tile([True, False], (N_PHASE, 1)),
-    )
+    h0 = 1e-6  # the film at the lightest map load
+    curves = _curves(global_c=(2e-9, 2e-9), hertz=(1e-8, 1e-8), film=(h0 * LOADS[0] ** 0.07,) * 2,
+                     film_power=-0.07, active_second=False)  # fmt: skip
     for end in (LOADS[0], LOADS[-1]):
         below, above = share_load(end * (1 - 1e-7), curves), share_load(end * (1 + 1e-7), curves)
         np.testing.assert_allclose(below.slope, above.slope, rtol=1e-5)
