@@ -343,13 +343,13 @@ def _plot_map(data: dict, out: Path) -> Path:
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from facegear_cli.sweep.regimes import map_coexistence, map_summary, point_labels
+    from facegear_cli.sweep.regimes import area_fractions, map_differ, map_labels
 
     plt = _pyplot()
     x, y = data["parameter_x"], data["parameter_y"]
     branched = "branch" in data
     # cells whose two branches land on different attractors, hatched on both panels
-    differ = map_coexistence(data)[0] if branched else None
+    differ = map_differ(data) if branched else None
     if differ is not None and not differ.any():
         differ = None
     names = list(data["branch"]) if branched else [""]
@@ -357,11 +357,12 @@ def _plot_map(data: dict, out: Path) -> Path:
         1, len(names), figsize=(6.3 if len(names) == 1 else 9.5, 4.6), squeeze=False,
         sharey=True, layout="constrained",
     )  # fmt: skip
-    grids, statuses = [], []
+    grids, statuses, fractions = [], [], []
     for b in range(len(names)):
-        motion = data["motion"][b] if branched else data["motion"]
         statuses.append(np.asarray(data["status"][b] if branched else data["status"]).astype(str))
-        grids.append(_lumped(point_labels(motion, statuses[b])))
+        labels = map_labels(data, b)
+        fractions.append(area_fractions(labels))
+        grids.append(_lumped(labels))
     classes = sorted({c for g in grids for c in g.ravel().tolist()}, key=_motion_order)
     colours = _distinct_colours(classes)
     cmap = ListedColormap([colours[c] for c in classes])
@@ -389,10 +390,9 @@ def _plot_map(data: dict, out: Path) -> Path:
             field = np.where(np.isfinite(lyap), lyap, np.nan)
             if np.nanmin(field) < 0.0 < np.nanmax(field):
                 ax.contour(x, y, field, levels=[0.0], colors="k", linewidths=1.1)
-        fractions, _ = map_summary(data, b)
         ax.set_xlabel(_axis_label(key_x, units_x))
         title = f"branch {name}" if name else "Regime map"
-        chaotic = fractions.get("chaotic", 0.0)
+        chaotic = fractions[b].get("chaotic", 0.0)
         ax.set_title(f"{title}: chaotic {chaotic:.0%} of the area", fontsize=9)
         ax.grid(False)
     axes[0][0].set_ylabel(_axis_label(key_y, units_y))

@@ -12,8 +12,10 @@ plain values (dataclasses and dicts for ``facegear info --json``, DESIGN.md §5)
 * :func:`bifurcations`: the bifurcation between such neighbours (and at the jumps of a
   hysteresis loop) named from the Floquet multipliers of the side that loses its attractor,
   cross-checked against the classes on both sides (see :func:`name_bifurcation`);
-* :func:`map_summary`: area fraction of each class and its connected regions on a map;
-* :func:`map_coexistence`: the cells of a two-branch map whose branches differ, as for sweeps;
+* :func:`map_summary`: area fraction of each class and its connected regions on a map
+  (:func:`map_labels`, :func:`area_fractions` for the classes and fractions alone);
+* :func:`map_coexistence`: the cells of a two-branch map whose branches differ, as for sweeps,
+  and their regions (:func:`map_differ` for the cells alone);
 * :func:`class_differences`: the ranges where two sweeps of the same parameter disagree
   (``facegear info A.h5 --compare B.h5``).
 """
@@ -33,7 +35,10 @@ __all__ = [
     "boundaries",
     "bifurcations",
     "name_bifurcation",
+    "map_labels",
+    "area_fractions",
     "map_summary",
+    "map_differ",
     "map_coexistence",
     "summary",
     "Difference",
@@ -174,9 +179,12 @@ def coexistence(data: dict) -> list[dict]:
     order) with different attractors and the same class on each branch; empty without a branch
     axis.
     """
-    if "branch" not in data:
-        return []
-    (_, up), (_, down) = _branches(data)
+    return _coexistence(_branches(data)) if "branch" in data else []
+
+
+def _coexistence(branches: list[tuple[str, dict]]) -> list[dict]:
+    """:func:`coexistence` of the two branches of :func:`_branches`."""
+    (_, up), (_, down) = branches
     out: list[dict] = []
     for i, p in enumerate(up["parameter"]):
         finished = up["label"][i] != "unfinished" and down["label"][i] != "unfinished"
@@ -199,8 +207,13 @@ def boundaries(data: dict) -> list[dict]:
     ``at`` is the midpoint of the two neighbours (refined points included, so after ``--refine
     L`` the gap is the grid step over 2^L) and ``uncertainty`` half their distance.
     """
+    return _boundaries(_branches(data))
+
+
+def _boundaries(branches: list[tuple[str, dict]]) -> list[dict]:
+    """:func:`boundaries` of the branches of :func:`_branches`."""
     out = []
-    for name, arrays in _branches(data):
+    for name, arrays in branches:
         par, lab = arrays["parameter"], arrays["label"]
         for i in range(len(par) - 1):
             a, b = str(lab[i]), str(lab[i + 1])
@@ -373,8 +386,12 @@ def bifurcations(data: dict) -> list[dict]:
     without continuation). With both branches, the ends of each coexistence range are jumps of
     one branch: the branch whose attractor ends there loses it.
     """
+    return _bifurcations(_branches(data))
+
+
+def _bifurcations(branches: list[tuple[str, dict]]) -> list[dict]:
+    """:func:`bifurcations` of the branches of :func:`_branches`."""
     out: list[dict] = []
-    branches = _branches(data)
     for name, arrays in branches:
         par, lab = arrays["parameter"], arrays["label"]
         for i in range(len(par) - 1):
@@ -387,7 +404,7 @@ def bifurcations(data: dict) -> list[dict]:
             out.append(_named(arrays, lose, keep, name))
     if len(branches) == 2:
         (_, up), (_, down) = branches
-        for entry in coexistence(data):
+        for entry in _coexistence(branches):
             lo = int(np.searchsorted(up["parameter"], entry["start"]))
             hi = int(np.searchsorted(up["parameter"], entry["stop"]))
             # below the range both agree: the down branch's attractor of the range ends there
@@ -421,24 +438,35 @@ def _named(arrays: dict, lose: int, keep: int, branch: str) -> dict:
 # --------------------------------------------------------------------------------------------
 # Maps
 # --------------------------------------------------------------------------------------------
+def map_labels(data: dict, branch: int = 0) -> np.ndarray:
+    """The (n_y, n_x) class labels of one branch of a map (:func:`point_labels`)."""
+    motion = data["motion"][branch] if "branch" in data else data["motion"]
+    status = data["status"][branch] if "branch" in data else data["status"]
+    return point_labels(motion, status)
+
+
+def area_fractions(labels: np.ndarray) -> dict:
+    """The fraction of the finished cells of a map (:func:`map_labels`) in each class."""
+    finished = labels != "unfinished"
+    total = int(finished.sum())
+    names = sorted(set(labels[finished].tolist()))
+    return {name: float((labels == name).sum()) / total for name in names}
+
+
 def map_summary(data: dict, branch: int = 0) -> tuple[dict, list[dict]]:
     """Area fraction of each class and its connected regions on a map (one branch).
 
     Fractions are of the finished cells. A region is a 4-connected set of cells of one class
     (scipy.ndimage.label): ``{motion, cells, x: [min, max], y: [min, max]}``, largest first.
     """
-    motion = data["motion"][branch] if "branch" in data else data["motion"]
-    status = data["status"][branch] if "branch" in data else data["status"]
-    grid = point_labels(motion, status)
-    finished = grid != "unfinished"
-    total = int(finished.sum())
-    fractions = {}
-    regions = []
+    labels = map_labels(data, branch)
+    fractions = area_fractions(labels)
     x, y = data["parameter_x"], data["parameter_y"]
-    for name in sorted(set(grid[finished].tolist())):
-        mask = grid == name
-        fractions[name] = float(mask.sum()) / total if total else 0.0
-        regions += [{"motion": name, **entry} for _, entry in _regions(mask, x, y)]
+    regions = [
+        {"motion": name, **entry}
+        for name in fractions
+        for _, entry in _regions(labels == name, x, y)
+    ]
     regions.sort(key=lambda r: (-r["cells"], r["motion"]))
     return fractions, regions
 
@@ -464,13 +492,9 @@ def _regions(mask: np.ndarray, x, y):
         )
 
 
-def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
-    """Cells of a two-branch map whose branches land on different attractors (:func:`_same`).
-
-    Returns the (n_y, n_x) mask of those cells, their fraction of the cells finished on both
-    branches, and their 4-connected regions ``{cells, x: [min, max], y: [min, max], up: [...],
-    down: [...]}`` (the classes of each branch in the region), largest first.
-    """
+def _map_branches(data: dict) -> tuple[dict, dict, np.ndarray, np.ndarray]:
+    """The two branches of a map flattened row by row (:func:`_branch_arrays`), the cells
+    finished on both, and the cells where they land on different attractors (:func:`_same`)."""
     n_y, n_x = np.shape(data["motion"])[1:3]
 
     def cells(values):  # (n_y, n_x, ...) -> (n_y * n_x, ...), row by row
@@ -480,9 +504,25 @@ def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
     up, down = (_branch_arrays(data, b, cells) for b in range(2))
     finished = (up["label"] != "unfinished") & (down["label"] != "unfinished")
     differ = np.array([bool(done) and not _same(up, down, i) for i, done in enumerate(finished)])
+    return up, down, finished, differ.reshape(n_y, n_x)
+
+
+def map_differ(data: dict) -> np.ndarray:
+    """The (n_y, n_x) mask of the cells of a two-branch map whose branches land on different
+    attractors (:func:`_same`), without their regions (what the map plot hatches)."""
+    return _map_branches(data)[3]
+
+
+def map_coexistence(data: dict) -> tuple[np.ndarray, float, list[dict]]:
+    """Cells of a two-branch map whose branches land on different attractors (:func:`_same`).
+
+    Returns the (n_y, n_x) mask of those cells (:func:`map_differ`), their fraction of the cells
+    finished on both branches, and their 4-connected regions ``{cells, x: [min, max], y: [min,
+    max], up: [...], down: [...]}`` (the classes of each branch in the region), largest first.
+    """
+    up, down, finished, differ = _map_branches(data)
     total = int(finished.sum())
     fraction = float(differ.sum()) / total if total else 0.0
-    differ = differ.reshape(n_y, n_x)
     regions = [
         {
             **entry,
@@ -508,8 +548,9 @@ def summary(data: dict) -> dict:
         if "branch" in data:
             _, out["coexistence_fraction"], out["coexistence_regions"] = map_coexistence(data)
         return out
+    branches = _branches(data)
     table = []
-    for name, arrays in _branches(data):
+    for name, arrays in branches:
         for r in regimes(arrays["parameter"], arrays["motion"], arrays["status"]):
             entry = r.to_dict()
             if name in ("up", "down") and "branch" in data:
@@ -517,10 +558,10 @@ def summary(data: dict) -> dict:
             table.append(entry)
     out["regimes"] = table
     if "branch" in data:
-        out["coexistence"] = coexistence(data)
-    out["boundaries"] = boundaries(data)
+        out["coexistence"] = _coexistence(branches)
+    out["boundaries"] = _boundaries(branches)
     if "floquet_multipliers" in data:
-        out["bifurcations"] = bifurcations(data)
+        out["bifurcations"] = _bifurcations(branches)
     return out
 
 
