@@ -220,22 +220,28 @@ RefineOpt = Annotated[
         min=0,
     ),
 ]
+ResultOpt = Annotated[Path | None, typer.Option("-o", "--output", help="Result HDF5 file.")]
+JobsOpt = Annotated[int, typer.Option("--jobs", "-j", help="Parallel workers.", min=1)]
+BackendOpt = Annotated[str, typer.Option(help="loky (local processes) or dask.")]
+SchedulerOpt = Annotated[
+    str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786.")
+]
+ResumeOpt = Annotated[bool, typer.Option(help="Complete an interrupted result file.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")]
 
 
 @app.command()
 def sweep(
     config: ConfigArg,
-    output: Annotated[Path | None, typer.Option("-o", "--output", help="Result HDF5 file.")] = None,
-    jobs: Annotated[int, typer.Option("--jobs", "-j", help="Parallel workers.", min=1)] = 1,
-    backend: Annotated[str, typer.Option(help="loky (local processes) or dask.")] = "loky",
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786.")
-    ] = None,
+    output: ResultOpt = None,
+    jobs: JobsOpt = 1,
+    backend: BackendOpt = "loky",
+    scheduler: SchedulerOpt = None,
     shard: Annotated[str, typer.Option(help="Run shard K/N: every N-th point from K.")] = "1/1",
-    resume: Annotated[bool, typer.Option(help="Complete an interrupted result file.")] = False,
+    resume: ResumeOpt = False,
     overwrite: OverwriteOpt = False,
     set_: SetOpt = None,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    quiet: QuietOpt = False,
     continuation: ContinuationOpt = "none",
     refine: RefineOpt = 0,
     cache: SweepCacheOpt = None,
@@ -250,17 +256,15 @@ def sweep(
 @app.command(name="map")
 def map_(
     config: ConfigArg,
-    output: Annotated[Path | None, typer.Option("-o", "--output", help="Result HDF5 file.")] = None,
-    jobs: Annotated[int, typer.Option("--jobs", "-j", help="Parallel workers.", min=1)] = 1,
-    backend: Annotated[str, typer.Option(help="loky (local processes) or dask.")] = "loky",
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786.")
-    ] = None,
+    output: ResultOpt = None,
+    jobs: JobsOpt = 1,
+    backend: BackendOpt = "loky",
+    scheduler: SchedulerOpt = None,
     shard: Annotated[str, typer.Option(help="Run shard K/N: every N-th row from K.")] = "1/1",
-    resume: Annotated[bool, typer.Option(help="Complete an interrupted result file.")] = False,
+    resume: ResumeOpt = False,
     overwrite: OverwriteOpt = False,
     set_: SetOpt = None,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    quiet: QuietOpt = False,
     continuation: ContinuationOpt = "none",
     refine: RefineOpt = 0,
     cache: SweepCacheOpt = None,
@@ -655,7 +659,7 @@ def mesh(
     ] = 1,
     cache: CacheOpt = None,
     overwrite: OverwriteOpt = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress output.")] = False,
+    quiet: QuietOpt = False,
 ) -> None:
     """Loaded tooth contact analysis under thermal EHL: mesh stiffness, load sharing, friction."""
     import time
