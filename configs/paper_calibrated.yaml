@@ -6,7 +6,8 @@
 # budget was 120 min: the last generation of each stage overran it (fixed since: a generation
 # runs only if it fits). The isothermal calibration before it scored speed 0.719, stiffness
 # 0.600 (jointly worse: the objective 1 - (mean + min)/2 was 0.370, now 0.318).
-# agreement scores: speed 0.662, stiffness 0.742
+# agreement scores at the search: speed 0.662, stiffness 0.742; after the LTCA change c47a7e2
+# (C1 deflection laws beyond the maps' loads): speed 0.658, stiffness 0.735
 base: paper_table1.yaml
 dynamics:
   transmission_error_um: 37.57   # calibrated in [2, 40]: amplitude of the static transmission error at the mesh frequency: ground aerospace gears of m = 4 mm (ISO 1328-1 grade 4-6, single-flank tooth-to-tooth deviation ~4-12 um) up to a shaped, unground face gear (~30-40 um)
