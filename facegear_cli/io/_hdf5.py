@@ -2,7 +2,21 @@
 
 from __future__ import annotations
 
+from datetime import datetime
+
 import h5py
+
+
+def software_attrs() -> dict[str, str]:
+    """The root attributes every facegear file carries: ``software``, ``version`` and
+    ``created`` (ISO 8601 with zone, DESIGN.md §5)."""
+    from facegear_cli import __version__
+
+    return {
+        "software": "facegear",
+        "version": __version__,
+        "created": datetime.now().astimezone().isoformat(timespec="seconds"),
+    }
 
 
 def dimension_scale(h5, name: str, data, units: str, **attrs) -> h5py.Dataset:

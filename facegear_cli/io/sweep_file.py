@@ -27,14 +27,12 @@ import dataclasses
 import logging
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from datetime import datetime
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from facegear_cli import __version__
-from facegear_cli.io._hdf5 import dimension_scale
+from facegear_cli.io._hdf5 import dimension_scale, software_attrs
 from facegear_cli.io.files import (
     OutputWriteError,
     ResultFileError,
@@ -213,10 +211,6 @@ _RECORD_FIELD = {
 }
 
 
-def _now() -> str:
-    return datetime.now().astimezone().isoformat(timespec="seconds")
-
-
 class SweepWriter:
     """Stream the points of a sweep (or shard) into an HDF5 file.
 
@@ -261,13 +255,7 @@ class SweepWriter:
         try:
             ensure_space(path, _file_bytes(shape))
             with atomic_output(path) as tmp, h5py.File(tmp, "w", libver="latest") as f:
-                for key in ("software", "version", "created", "schema_version"):
-                    f.attrs[key] = {
-                        "software": "facegear",
-                        "version": __version__,
-                        "created": _now(),
-                        "schema_version": SCHEMA_VERSION,
-                    }[key]
+                f.attrs.update({**software_attrs(), "schema_version": SCHEMA_VERSION})
                 for key, value in attrs.items():
                     f.attrs[key] = value
                 _layout(f, shape, axes, indices)
@@ -986,14 +974,7 @@ def merge_sweeps(paths: list[str | Path], out: str | Path) -> int:
     try:
         ensure_space(out, _file_bytes(shape))
         with atomic_output(out) as tmp, h5py.File(tmp, "w", libver="latest") as f:
-            f.attrs.update(
-                {
-                    "software": "facegear",
-                    "version": __version__,
-                    "created": _now(),
-                    "schema_version": SCHEMA_VERSION,
-                }
-            )
+            f.attrs.update({**software_attrs(), "schema_version": SCHEMA_VERSION})
             f.attrs.update(attrs)
             _layout(f, shape, axes, index)
             for name in _POINT_ORDER:
