@@ -373,17 +373,27 @@ def validate(config: ConfigArg, set_: SetOpt = None) -> None:
 
 @app.command()
 def info(
-    result: Annotated[Path, typer.Argument(help="Sweep or map result HDF5 file.")],
+    result: Annotated[
+        Path, typer.Argument(help="Result HDF5 file: sweep, map, or of facegear tca/ehl/mesh -o.")
+    ],
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     compare: Annotated[
         Path | None, typer.Option(help="Another sweep: list the ranges where classes differ.")
     ] = None,
 ) -> None:
-    """Print the regimes of a sweep (and coexisting attractors, boundaries, bifurcations), or
-    the area of each motion class on a map."""
+    """Print the regimes of a sweep (and coexisting attractors, boundaries, bifurcations), the
+    area of each motion class on a map, or the summary of a tca, ehl or mesh file."""
+    from facegear_cli.io.file_summary import SUMMARY_KINDS, file_kind, read_summary
+    from facegear_cli.io.files import read_checked
     from facegear_cli.io.sweep_file import read_sweep
     from facegear_cli.sweep.regimes import summary
 
+    kind = read_checked(file_kind, result)
+    if kind in SUMMARY_KINDS:
+        if compare is not None:
+            raise BadInput(f"--compare: {result} is a {kind} file; --compare compares two sweeps")
+        stored = read_checked(read_summary, result)
+        return _report({"file": str(result), **stored}, as_json, f"{result.name}: {kind} file")
     data = read_sweep(result)
     if compare is not None:
         return _info_compare(result, data, compare, as_json)
@@ -745,10 +755,16 @@ def plot(
 
 
 def _provenance(config) -> dict[str, str]:
-    """Attributes that tie a result file to its resolved configuration."""
+    """Root attributes of a tca, ehl or mesh file: what wrote it and when (as a sweep's), and
+    the resolved configuration it was computed from."""
     from facegear_cli.config import config_digest, dump_config
+    from facegear_cli.io._hdf5 import software_attrs
 
-    return {"config_yaml": dump_config(config), "config_sha256": config_digest(config)}
+    return {
+        **software_attrs(),
+        "config_yaml": dump_config(config),
+        "config_sha256": config_digest(config),
+    }
 
 
 def _report(summary: dict, as_json: bool, title: str) -> None:
@@ -767,14 +783,19 @@ def _print_summary(title: str, summary: dict) -> None:
     table.add_column("quantity")
     table.add_column("value", justify="right")
     for key, value in summary.items():
-        if isinstance(value, float):
-            shown = f"{value:.6g}"
-        elif isinstance(value, list | tuple):
-            shown = ", ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in value)
-        else:
-            shown = str(value)
-        table.add_row(key, shown)
+        table.add_row(key, _shown(value))
     Console().print(table)
+
+
+def _shown(value) -> str:
+    """A summary value for a table: floats to 6 digits, lists and dicts element by element."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list | tuple):
+        return ", ".join(_shown(v) for v in value)
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {_shown(v)}" for k, v in value.items())
+    return str(value)
 
 
 def _error(message: str, kind: str = "error") -> None:

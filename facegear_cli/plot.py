@@ -172,10 +172,11 @@ def plot_result(
         return plot_comparison(path, compare, out)
     if kind is not None and kind not in KINDS:
         raise PlotError(f"--kind {kind!r}: allowed {', '.join(KINDS)}")
+    from facegear_cli.io.file_summary import file_kind as kind_of
     from facegear_cli.io.files import ResultFileError, read_checked
 
     try:
-        file_kind = read_checked(_file_kind, path)
+        file_kind = read_checked(kind_of, path)
         is_ehl, is_mesh = file_kind == "ehl", file_kind == "mesh"
         chosen = kind
         kind = kind or ("ehl" if is_ehl else "mesh" if is_mesh else "bifurcation")
@@ -197,6 +198,11 @@ def plot_result(
         return _plot_ehl(fields, out)
     if is_ehl:
         raise PlotError(f"{path}: an EHL contact file; use --kind ehl")
+    if file_kind == "tca":
+        raise PlotError(
+            f"{path}: a contact path from 'facegear tca -o', which facegear plot does not draw "
+            "(it draws sweeps, maps, EHL contacts and mesh files); 'facegear info' summarises it"
+        )
     from facegear_cli.io.sweep_file import read_sweep
 
     data = read_sweep(path)
@@ -612,20 +618,6 @@ _EHL_TITLE_KEYS = (
     "max_pressure_pa",
     "friction_coefficient",
 )
-
-
-def _file_kind(path: Path) -> str | None:
-    """``"ehl"`` for an EHL contact file, ``"mesh"`` for a mesh-cycle file, else None (a sweep
-    or map is assumed); ResultFileError."""
-    from facegear_cli.io.files import ResultFileError, open_result, reason
-
-    with open_result(path) as f:
-        try:
-            if "pressure_pa" in f:
-                return "ehl"
-            return "mesh" if "pair_load_n" in f and "stiffness_n_per_m" in f else None
-        except Exception as exc:
-            raise ResultFileError(f"{path}: corrupt HDF5 file ({reason(exc)})") from None
 
 
 def _read_ehl(path: Path) -> tuple:

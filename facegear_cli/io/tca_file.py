@@ -90,6 +90,8 @@ def write_contact_path(path, contact_path, attrs: dict) -> None:
                 h5.attrs[key] = float(getattr(contact_path, name))
             h5.attrs["pitch_index"] = int(contact_path.pitch_index)
             h5.attrs["converged"] = bool(contact_path.converged)
+            for key, value in contact_path.to_summary().items():  # facegear tca --json
+                h5.attrs[key] = np.asarray(value) if isinstance(value, list) else value
             phi = np.asarray(contact_path.pinion_angle, np.float64)
             angle = dimension_scale(h5, "pinion_angle_rad", phi, "rad")
             three, two = np.arange(3, dtype=np.int64), np.arange(2, dtype=np.int64)
