@@ -690,7 +690,8 @@ def mesh(
     result = problem.solve(problem.static_force)
     summary = problem.summary(result, runtime=time.perf_counter() - t_start)
     if output is not None:
-        write_mesh_result(output, result, summary, attrs=_provenance(cfg))
+        section = problem.path.axial_section(result.positions)
+        write_mesh_result(output, result, summary, attrs=_provenance(cfg), section=section)
     _report(summary, as_json, f"LTCA of {config}")
     if not result.converged:
         bad = int((~result.phase_converged).sum())
@@ -724,7 +725,7 @@ def plot(
         str | None,
         typer.Option(
             help="bifurcation (sweeps), map (maps), poincare, spectrum, mesh-cycle, ehl "
-            "(contacts), mesh (facegear mesh files)."
+            "(contacts), mesh, contact (facegear mesh files: the cycle; the bearing contact)."
         ),
     ] = None,
     point: Annotated[

@@ -13,7 +13,7 @@ import numpy as np
 
 __all__ = ["plot_result", "plot_comparison", "PlotError", "KINDS"]
 
-KINDS = ("bifurcation", "poincare", "spectrum", "mesh-cycle", "ehl", "map", "mesh")
+KINDS = ("bifurcation", "poincare", "spectrum", "mesh-cycle", "ehl", "map", "mesh", "contact")
 
 DISTINCT_PERIODS = 8  # periods drawn in their own colour; the longer ones share one
 LONG_PERIODS = f"period > {DISTINCT_PERIODS}"
@@ -184,14 +184,18 @@ def plot_result(
             fields = read_checked(_read_ehl, path)
         if kind == "mesh" and is_mesh:
             fields = read_checked(_read_mesh, path)
+        if kind == "contact" and is_mesh:
+            fields = read_checked(_read_contact, path)
     except ResultFileError as exc:
         raise PlotError(str(exc)) from None
-    if kind == "mesh":
+    if kind in ("mesh", "contact"):
         if not is_mesh:
-            raise PlotError(f"{path}: --kind mesh needs a file from 'facegear mesh -o'")
-        return _plot_mesh(fields, out)
+            raise PlotError(f"{path}: --kind {kind} needs a file from 'facegear mesh -o'")
+        return _plot_mesh(fields, out) if kind == "mesh" else _plot_contact(fields, out)
     if is_mesh:
-        raise PlotError(f"{path}: a mesh file from 'facegear mesh -o'; use --kind mesh")
+        raise PlotError(
+            f"{path}: a mesh file from 'facegear mesh -o'; use --kind mesh or --kind contact"
+        )
     if kind == "ehl":
         if not is_ehl:
             raise PlotError(f"{path}: --kind ehl needs a file from 'facegear ehl -o'")
@@ -794,4 +798,129 @@ def _plot_mesh(fields: dict, out: Path) -> Path:
     )
     fig.align_ylabels()
     fig.tight_layout()
+    return _save(fig, out)
+
+
+_CONTACT_FIELDS = (
+    "contact_radius_m",
+    "contact_height_m",
+    "major_axis_section",
+    "minor_axis_section",
+    "semi_axis_a_m",
+    "semi_axis_b_m",
+    "pair_load_n",
+    "edge_contact",
+    "engagement_position_rad",
+)
+
+
+def _read_contact(path: Path) -> dict:
+    """The fields of a mesh file that the bearing-contact figure draws; ResultFileError for a
+    file that is corrupt or written before the contact positions were stored."""
+    from facegear_cli.io.files import ResultFileError, open_result, reason
+
+    try:
+        with open_result(path) as f:
+            if "contact_radius_m" not in f:
+                raise ResultFileError(
+                    f"{path}: a mesh file without the contact positions (written before "
+                    "2026-12-24); run facegear mesh -o again to draw --kind contact"
+                )
+            fields = {name: f[name][...] for name in _CONTACT_FIELDS}
+            fields["config_yaml"] = f.attrs.get("config_yaml", "")
+            fields["static_mesh_force_n"] = float(f.attrs.get("static_mesh_force_n", np.nan))
+    except ResultFileError:
+        raise
+    except Exception as exc:  # a missing field, bad checksums, h5py's RuntimeError
+        raise ResultFileError(f"{path}: corrupt mesh file ({reason(exc)})") from None
+    return fields
+
+
+#: Loaded contacts drawn along the path of contact on the bearing-contact figure.
+CONTACT_ELLIPSES = 13
+
+
+def _plot_contact(fields: dict, out: Path) -> Path:
+    """The bearing contact on the face-gear tooth (paper Fig. 2): the path of contact and the
+    loaded ellipses along it, in the face gear's axial section (radius, height along its axis).
+
+    Each ellipse is the LTCA's contact of one pair at one mesh phase (semi-axes a, b of the
+    loaded contact, projected onto the section: ``ContactPath.axial_section``), coloured by its
+    pair load, at ``CONTACT_ELLIPSES`` positions evenly spread along the path. The face ends
+    r_in and r_out are drawn; the part of an ellipse beyond them (edge contact, which the LTCA
+    clips) is dashed.
+    """
+    import yaml
+    from matplotlib.colors import Normalize
+    from matplotlib.patches import Polygon, Rectangle
+
+    load = fields["pair_load_n"]
+    loaded = load > 0.0
+    if not loaded.any():
+        raise PlotError("the mesh file has no loaded contact to draw")
+    radius = fields["contact_radius_m"][loaded] * 1e3
+    height = fields["contact_height_m"][loaded] * 1e3
+    major, minor = fields["major_axis_section"][loaded], fields["minor_axis_section"][loaded]
+    a, b = fields["semi_axis_a_m"][loaded] * 1e3, fields["semi_axis_b_m"][loaded] * 1e3
+    edge = fields["edge_contact"][loaded].astype(bool)
+    position, force = fields["engagement_position_rad"][loaded], load[loaded]
+    order = np.argsort(position)
+    picks = order[np.unique(np.linspace(0, order.size - 1, CONTACT_ELLIPSES).round().astype(int))]
+    try:
+        gear = yaml.safe_load(fields["config_yaml"])["gear"]
+        faces = (float(gear["inner_radius_mm"]), float(gear["outer_radius_mm"]))
+    except (KeyError, TypeError, ValueError, yaml.YAMLError):
+        faces = None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
+    norm = Normalize(0.0, float(force.max()) / 1e3)
+    cmap = plt.get_cmap("viridis")
+    t = np.linspace(0.0, 2.0 * np.pi, 121)[:, None]
+    face_band = None
+    if faces is not None:
+        lo, hi = height.min() - 2.0 * b.max(), height.max() + 2.0 * b.max()  # faces clip only
+        # a clip path only (not added to the axes, so it does not move their limits)
+        face_band = Rectangle(
+            (faces[0], lo), faces[1] - faces[0], hi - lo, fill=False, transform=ax.transData
+        )
+        for r in faces:
+            ax.axvline(r, color="k", lw=1.2)
+    extent = [] if faces is None else [np.array([[faces[0], height[0]], [faces[1], height[0]]])]
+    for i in picks:
+        ring = (
+            np.array([radius[i], height[i]])
+            + b[i] * np.cos(t) * major[i]
+            + a[i] * np.sin(t) * minor[i]
+        )
+        extent.append(ring)
+        colour = cmap(norm(force[i] / 1e3))
+        inside = Polygon(ring, closed=True, facecolor=colour, edgecolor="k", lw=0.5, alpha=0.85)
+        ax.add_patch(inside)
+        if face_band is not None:
+            inside.set_clip_path(face_band)
+            whole = Polygon(ring, closed=True, fill=False, ls="--", lw=0.6, edgecolor="0.3")
+            ax.add_patch(whole)
+    path = np.argsort(position)
+    ax.plot(radius[path], height[path], color="#d62728", lw=1.2, label="path of contact")
+    extent = np.concatenate(extent)
+    margin = 0.04 * np.ptp(extent[:, 0])
+    ax.set_xlim(extent[:, 0].min() - margin, extent[:, 0].max() + margin)
+    ax.set_ylim(extent[:, 1].min() - margin, extent[:, 1].max() + margin)
+    ax.set_aspect("equal")
+    ax.set_xlabel("face-gear radius [mm]")
+    ax.set_ylabel("height along the face-gear axis [mm]")
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="pair load [kN]",
+                 shrink=0.8)  # fmt: skip
+    clipped = (
+        f"; clipped at a tooth boundary in {edge.mean():.0%} of the loaded contacts"
+        if edge.any()
+        else ""
+    )
+    ends = "" if faces is None else f"; face ends {faces[0]:g}-{faces[1]:g} mm"
+    ax.set_title(
+        f"Bearing contact on the face-gear tooth, F = {fields['static_mesh_force_n'] / 1e3:.3g} "
+        f"kN\n{ends.removeprefix('; ')}{clipped}",
+        fontsize=9,
+    )
+    ax.legend(fontsize=8, loc="best", title="dashed: beyond the face", title_fontsize=7)
     return _save(fig, out)

@@ -239,6 +239,34 @@ class ContactPath:
             out[:, j] = np.interp(angles.ravel(), self.pinion_angle, flat[:, j])
         return out.reshape(angles.shape + values.shape[1:])
 
+    def axial_section(self, angles: np.ndarray) -> dict:
+        """The contact at pinion angles on the path, seen on the face-gear tooth.
+
+        Each point and the two ellipse axes are expressed in the face gear's axial section at
+        the point: ``radius`` and ``height`` (distance from the face-gear axis z and the
+        coordinate along it, [m]), and the components (radial, axial) of the unit axes,
+        ``major_axis`` and ``minor_axis`` (..., 2). All are invariant under the face gear's
+        rotation about z, so they place the contact on the tooth itself: the path of contact
+        and, with the loaded semi-axes, the bearing contact (paper Fig. 2). An ellipse of
+        semi-axes a, b projects onto the section as ``centre + b cos t * major_axis + a sin t *
+        minor_axis`` (the projection of its two conjugate semi-diameters).
+        """
+        point = self.interpolate("contact_point", angles)
+        radius = np.hypot(point[..., 0], point[..., 1])
+        radial = point[..., :2] / radius[..., None]
+
+        def section(axis):
+            vector = self.interpolate(axis, angles)
+            out = np.stack([np.sum(vector[..., :2] * radial, axis=-1), vector[..., 2]], axis=-1)
+            return out / np.linalg.norm(vector, axis=-1)[..., None]
+
+        return {
+            "radius": radius,
+            "height": point[..., 2],
+            "major_axis": section("major_axis"),
+            "minor_axis": section("minor_axis"),
+        }
+
     def to_summary(self) -> dict:
         """Return the ``facegear tca --json`` dictionary (DESIGN.md §5).
 

@@ -30,7 +30,9 @@ from facegear_cli.io.files import atomic_output
 __all__ = ["write_mesh_result"]
 
 
-def write_mesh_result(path, result, summary: dict, attrs: dict) -> None:
+def write_mesh_result(
+    path, result, summary: dict, attrs: dict, section: dict | None = None
+) -> None:
     """Write an :class:`facegear_cli.ltca.LtcaResult` with its summary to HDF5 atomically.
 
     Parameters
@@ -42,6 +44,12 @@ def write_mesh_result(path, result, summary: dict, attrs: dict) -> None:
         The ``facegear mesh --json`` summary (stored as root attributes).
     attrs : dict
         Provenance root attributes (software, version, created, config, ...).
+    section : dict, optional
+        Each pair's contact on the face-gear tooth,
+        :meth:`facegear_cli.geometry.ContactPath.axial_section` at ``result.positions``:
+        written as ``contact_radius_m``, ``contact_height_m`` and the (radial, axial)
+        components of the ellipse axes, ``major_axis_section`` and ``minor_axis_section``
+        (n_phase, n_pairs, 2), which ``facegear plot --kind contact`` draws.
     """
     with atomic_output(path) as tmp, h5py.File(tmp, "w") as f:
         for key, value in attrs.items():
@@ -50,10 +58,10 @@ def write_mesh_result(path, result, summary: dict, attrs: dict) -> None:
             if isinstance(value, dict | list):
                 value = json.dumps(value)
             f.attrs[key] = "null" if value is None else value
-        _write(f, result)
+        _write(f, result, section)
 
 
-def _write(f, result) -> None:
+def _write(f, result, section: dict | None) -> None:
     cycle = result.cycle
     n_pairs = cycle.n_pairs
     phase = dimension_scale(
@@ -138,3 +146,14 @@ def _write(f, result) -> None:
         "the pair's sharing and its map entries converged",
     )
     per_pair("engagement_position_rad", result.positions, "rad", "pinion angle on the TCA path")
+    if section is None:
+        return
+    per_pair("contact_radius_m", section["radius"], "m", "contact point: face-gear radius")
+    per_pair("contact_height_m", section["height"], "m", "contact point: along the face-gear axis")
+    for axis, what in (("major", "b, along the tooth"), ("minor", "a, across the tooth")):
+        per_pair(
+            f"{axis}_axis_section",
+            section[f"{axis}_axis"],
+            "1",
+            f"ellipse axis {what}: (radial, axial) components in the face gear's axial section",
+        )

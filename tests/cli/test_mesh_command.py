@@ -138,6 +138,38 @@ def test_file_is_a_mesh_table_with_diagnostics(capsys, cache, tmp_path):
     code, _, err = _run(capsys, "plot", out_file, "--kind", "mesh", "-o", png)
     assert code == 0, err
     assert png.stat().st_size > 20_000
+
+
+def test_bearing_contact_on_the_face_gear_tooth(capsys, cache, tmp_path):
+    # the file places each pair's contact on the face-gear tooth (ContactPath.axial_section at
+    # its engagement position) and --kind contact draws the loaded ellipses there; a mesh file
+    # written before those datasets is refused in one line
+    import shutil
+
+    out_file = tmp_path / "mesh.h5"
+    code, _, err = _run(
+        capsys, "mesh", CONFIGS / "paper_table1.yaml", *SMALL, "--cache", cache, "-o", out_file
+    )
+    assert code == 0, err
+    with h5py.File(out_file, "r") as f:
+        load = f["pair_load_n"][...]
+        radius, height = f["contact_radius_m"][...], f["contact_height_m"][...]
+        assert f["major_axis_section"].shape == (*load.shape, 2)
+        assert f["minor_axis_section"].shape == (*load.shape, 2)
+        on = load > 0
+        assert np.all((radius[on] > 0.164) & (radius[on] < 0.189))  # between the face ends
+        assert np.ptp(height[on]) > 3e-3  # the path runs up the flank (7.4 mm on Table 1)
+    png = tmp_path / "contact.png"
+    code, _, err = _run(capsys, "plot", out_file, "--kind", "contact", "-o", png)
+    assert code == 0, err
+    assert png.stat().st_size > 20_000
+    old = tmp_path / "old.h5"
+    shutil.copy(out_file, old)
+    with h5py.File(old, "a") as f:
+        del f["contact_radius_m"]
+    code, out, err = _run(capsys, "plot", old, "--kind", "contact", "-o", tmp_path / "old.png")
+    assert code == 2 and err.count("\n") == 1 and "facegear mesh -o again" in err
+    assert not (tmp_path / "old.png").exists()
     code, _, err = _run(capsys, "plot", out_file, "-o", tmp_path / "auto.png")  # kind detected
     assert code == 0, err
 

@@ -2,6 +2,7 @@
 checks of the contact ratio and the pitch point against closed forms of involute meshing (kind 1).
 """
 
+import dataclasses
 import json
 import math
 
@@ -244,3 +245,31 @@ def test_equivalent_radii_match_the_gap_between_the_surfaces(path, table1):
         assert abs(ka * path.radius_a[k] - 1.0) < 2e-4
         assert abs(kb * path.radius_b[k] - 1.0) < 2e-4
         assert abs(kab) < 1e-3 / path.radius_a[k]
+
+
+def test_axial_section_places_the_contact_on_the_face_gear_tooth(path):
+    # the point's distance from the face-gear axis is the TCA's face-gear radius (computed in the
+    # face gear's own frame), the section's axis components are projections of unit vectors,
+    # and the section does not depend on where the tooth is: rotating the fixed-frame point and
+    # axes about the face-gear axis leaves it unchanged
+    angles = np.linspace(path.engagement_start, path.engagement_end, 17)
+    section = path.axial_section(angles)
+    np.testing.assert_allclose(
+        section["radius"], path.interpolate("face_gear_radius", angles), rtol=1e-6
+    )
+    np.testing.assert_allclose(section["height"], path.interpolate("contact_point", angles)[:, 2])
+    for axis in ("major_axis", "minor_axis"):
+        norm = np.linalg.norm(section[axis], axis=-1)
+        assert np.all(norm <= 1.0 + 1e-12) and np.all(norm > 0.5)
+    # the major axis runs across the face (radially), the minor one up the tooth
+    assert np.all(np.abs(section["major_axis"][:, 0]) > 0.9)
+    assert np.all(np.abs(section["minor_axis"][:, 1]) > 0.8)
+    c, s = math.cos(0.3), math.sin(0.3)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    turned = dataclasses.replace(
+        path,
+        **{n: getattr(path, n) @ rotation.T for n in ("contact_point", "major_axis", "minor_axis")},
+    )
+    again = turned.axial_section(angles)
+    for key in section:
+        np.testing.assert_allclose(again[key], section[key], atol=1e-12)
