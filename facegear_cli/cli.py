@@ -79,7 +79,8 @@ def _check_output(
     - ``path`` None: the command writes nothing; nothing is checked.
     - The directory must exist and be writable. Writability is probed by creating and removing
       a temporary file there, which also catches read-only mounts and ACLs.
-    - ``path`` must not be a directory.
+    - ``path`` must not be a directory, and an existing ``path`` must be a regular file (the
+      writers rename a temporary file onto it, which would replace a device or a pipe).
     - An existing ``path`` that another facegear run is writing (its lock is held, see
       :func:`facegear_cli.io.files.output_lock`) is refused whatever the flags.
     - An existing ``path`` is refused unless ``overwrite`` (the user passed ``--overwrite``:
@@ -109,6 +110,8 @@ def _check_output(
         raise BadInput(f"-o {path}: is a directory, expected a file name")
     if not path.exists():
         return
+    if not path.is_file():  # a device, a pipe, a socket: a rename would replace the node
+        raise BadInput(f"-o {path}: is not a regular file (a device, pipe or socket); name a file")
     from facegear_cli.io.files import lock_holder
 
     pid = lock_holder(path)
@@ -124,6 +127,22 @@ def _check_output(
     if resume is not None:
         hint = "--resume continues it, --overwrite replaces it"
     raise BadInput(f"-o {path}: the file exists; {hint}")
+
+
+def _check_cache(cache: Path) -> None:
+    """Refuse a ``--cache`` that cannot be a directory: :class:`BadInput` (exit code 2).
+
+    An existing path must be a directory; a missing one is created (with its parents). A
+    directory that exists but cannot be written is accepted: its maps are read, and a map that
+    has to be built is used without being cached (the cache says so in one warning), which is
+    how a shared read-only cache of warm maps is used on a cluster.
+    """
+    if cache.exists() and not cache.is_dir():
+        raise BadInput(f"--cache {cache}: is not a directory (a file of that name exists)")
+    try:
+        cache.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise BadInput(f"--cache {cache}: cannot create the directory ({exc.strerror})") from None
 
 
 class _Reporter:
@@ -295,6 +314,7 @@ def _run_plan(
         raise BadInput("--scheduler needs --backend dask")
     parsed = parse_shard(shard)
     if cache is not None:
+        _check_cache(cache)
         os.environ["FACEGEAR_CACHE"] = str(cache.resolve())
     cfg = load_config(config, set_ or [])
     if output is None:
@@ -476,11 +496,15 @@ def _print_info(result, attrs, units, analysis, is_map, data) -> None:
         for c in analysis["coexistence"]:
             table.add_row(f"{c['start']:g}", f"{c['stop']:g}", str(c["points"]), c["up"], c["down"])
         console.print(table)
-    if analysis.get("bifurcations"):
+    named = sorted(
+        analysis.get("bifurcations", []) + analysis.get("grazing_bifurcations", []),
+        key=lambda b: b["at"],
+    )
+    if named:
         table = Table(title="bifurcations (Floquet multipliers)")
         for column in ("at", "type", "between", "multiplier", "|mu|", "consistent", "branch"):
             table.add_column(column)
-        for b in analysis["bifurcations"]:
+        for b in named:
             re, im = b["multiplier"]
             table.add_row(
                 f"{b['at']:.6g} ± {b['uncertainty']:.3g}",
@@ -684,6 +708,8 @@ def mesh(
     cfg = load_config(config, set_ or [])
     check_ltca_inputs(cfg, str(config))
     _check_output(output, overwrite)
+    if cache is not None:
+        _check_cache(cache)
     _show_cache_line(not quiet)
     with _Reporter(quiet, "EHL maps") as report:
         problem = ltca_problem(cfg, jobs=jobs, cache_dir=cache, progress=report)

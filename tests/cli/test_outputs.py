@@ -101,6 +101,34 @@ def test_overwrite_replaces(tmp_path, capsys, command):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result.h5", "s1.h5", "s2.h5"]
 
 
+@pytest.mark.parametrize("command", ["sweep", "merge", "ehl", "tca", "plot"])
+def test_an_output_that_is_not_a_regular_file_is_refused(tmp_path, capsys, command):
+    # a pipe (or a device) under -o, even with --overwrite: the writers rename a temporary file
+    # onto the path, which would replace the node (as root, /dev/null or /dev/full)
+    args = _commands(tmp_path)[command] if command != "plot" else ["plot", tmp_path / "s1.h5"]
+    if command == "plot":
+        _shards(tmp_path)
+    pipe = tmp_path / ("x.png" if command == "plot" else "x.h5")
+    os.mkfifo(pipe)
+    extra = [] if command == "plot" else ["--overwrite"]
+    code, _, lines = _run(capsys, *args, "-o", pipe, *extra)
+    assert code == 2 and len(lines) == 1, lines
+    assert f"-o {pipe}: is not a regular file" in lines[0]
+    assert pipe.is_fifo()
+
+
+@pytest.mark.parametrize("command", ["sweep", "mesh"])
+def test_a_cache_that_cannot_be_a_directory_is_refused(tmp_path, capsys, command):
+    args = {"sweep": ["sweep", QUICK, "--quiet", "-o", tmp_path / "r.h5"], "mesh": ["mesh", TABLE1]}
+    taken = tmp_path / "maps.h5"
+    taken.write_bytes(b"not a directory")
+    code, _, lines = _run(capsys, *args[command], "--cache", taken)
+    assert code == 2 and len(lines) == 1 and f"--cache {taken}: is not a directory" in lines[0]
+    code, _, lines = _run(capsys, *args[command], "--cache", taken / "below")
+    assert code == 2 and len(lines) == 1 and "cannot create the directory" in lines[0]
+    assert not (tmp_path / "r.h5").exists()
+
+
 def test_overwrite_and_resume_exclude_each_other(tmp_path, capsys):
     code, _, lines = _run(
         capsys, "sweep", QUICK, "-o", tmp_path / "r.h5", "--overwrite", "--resume"
