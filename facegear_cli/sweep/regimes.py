@@ -54,6 +54,9 @@ REACH_TOL = 0.02
 #: extrapolate it from (a window of one point), does not support a smooth bifurcation within
 #: the interval: such a boundary is named but not ``consistent``.
 NO_TREND_GAP = 0.5
+#: The bifurcation types of ``info --json``'s ``bifurcations`` (DESIGN.md §5); the grazings,
+#: discontinuity-induced bifurcations of the backlash, are listed in ``grazing_bifurcations``.
+SMOOTH_TYPES = ("period-doubling", "fold", "neimark-sacker")
 
 
 @dataclass(frozen=True)
@@ -561,7 +564,10 @@ def summary(data: dict) -> dict:
         out["coexistence"] = _coexistence(branches)
     out["boundaries"] = _boundaries(branches)
     if "floquet_multipliers" in data:
-        out["bifurcations"] = _bifurcations(branches)
+        named = _bifurcations(branches)
+        # DESIGN.md §5 names three types; a grazing (no smooth counterpart) gets its own key
+        out["bifurcations"] = [e for e in named if e["type"] in SMOOTH_TYPES]
+        out["grazing_bifurcations"] = [e for e in named if e["type"] not in SMOOTH_TYPES]
     return out
 
 

@@ -96,9 +96,11 @@ def test_both_directions_have_a_branch_axis(tmp_path, capsys, config):
     assert {r["branch"] for r in payload["regimes"]} == {"up", "down"}
     for entry in payload["coexistence"]:
         assert {"start", "stop", "up", "down"} <= set(entry)
-    for entry in payload["bifurcations"]:
-        assert entry["type"] in ("period-doubling", "fold", "neimark-sacker", "grazing")
+    for entry in payload["bifurcations"]:  # DESIGN.md §5's three types, nothing else
+        assert entry["type"] in ("period-doubling", "fold", "neimark-sacker")
         assert len(entry["multiplier"]) == 2
+    for entry in payload["grazing_bifurcations"]:
+        assert entry["type"] == "grazing" and len(entry["multiplier"]) == 2
     assert main(["info", str(tmp_path / "b.h5")]) == 0  # the table form
     assert "coexisting" in capsys.readouterr()[0] or not payload["coexistence"]
 
