@@ -374,10 +374,16 @@ def merge(
 
 @app.command()
 def validate(config: ConfigArg, set_: SetOpt = None) -> None:
-    """Check a configuration (keys, bounds, gear design limits) without running it."""
-    from facegear_cli.config import load_config
+    """Check a configuration (keys, bounds, gear design limits) without running it: a drive's
+    (sweep, map, mesh, tca) or a single contact's (facegear ehl, told by its contact section)."""
+    from facegear_cli.config import load_config, load_contact_config, resolve_yaml
     from facegear_cli.sweep.runner import plan_sweep
 
+    resolved = resolve_yaml(Path(config))
+    if isinstance(resolved, dict) and "contact" in resolved:
+        load_contact_config(config, set_ or [])
+        typer.echo(f"{config}: ok (a single contact for facegear ehl)")
+        return
     cfg = load_config(config, set_ or [])
     plan = plan_sweep(cfg, source=str(config))
     typer.echo(f"{config}: ok ({len(plan.values)} points of {plan.key})")

@@ -203,6 +203,37 @@ class _Section(BaseModel):
         frozen=True, extra="forbid", validate_default=True, allow_inf_nan=False
     )
 
+    @field_validator("*", mode="before")
+    @classmethod
+    def _numbers_are_numbers(cls, value, info):
+        """A number key takes a number: pydantic's lax mode reads ``true`` as 1 and ``"5"`` as
+        5, which turned ``--set sweep.points=true`` into a one-point sweep. (Its strict mode
+        would refuse YAML lists for the tuple keys.)"""
+        if _numeric(cls.model_fields[info.field_name].annotation):
+            items = value if isinstance(value, list | tuple) else (value,)
+            wrong = next((v for v in items if isinstance(v, bool | str)), None)
+            if wrong is not None:
+                kind = "true/false" if isinstance(wrong, bool) else f"text {wrong!r}"
+                raise ValueError(f"expected a number, not {kind}")
+        return value
+
+
+def _numeric(annotation) -> bool:
+    """Whether a field's annotation is a number, a tuple or list of numbers, or one of those
+    or None."""
+    import types
+    import typing
+
+    if annotation in (int, float):
+        return True
+    origin = typing.get_origin(annotation)
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if origin is Annotated:
+        return _numeric(args[0])
+    if origin in (typing.Union, types.UnionType, tuple, list):
+        return bool(args) and all(_numeric(a) for a in args if a is not Ellipsis)
+    return False
+
 
 PositiveFloat = Annotated[float, Field(gt=0.0)]
 

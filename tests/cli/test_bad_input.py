@@ -42,6 +42,14 @@ def _one_line(err: str) -> str:
             "gear.inner_radius_mm = 190 must be below gear.outer_radius_mm = 189",
         ),
         ("operating: {pinion_speed_rpm: fast}\n", "operating.pinion_speed_rpm = 'fast'"),
+        # a number key takes a number: no true -> 1, no quoted "3" -> 3 (pydantic's lax mode)
+        ("sweep: {points: true}\n", "sweep.points = True: expected a number, not true/false"),
+        ('sweep: {points: "3"}\n', "sweep.points = '3': expected a number, not text '3'"),
+        ("operating: {input_torque_nm: yes}\n", "operating.input_torque_nm = True: expected"),
+        (
+            "dynamics: {transmission_error_harmonics: [1, '0.5']}\n",
+            "expected a number, not text '0.5'",
+        ),
     ],
 )
 def test_bad_yaml_exit_2_one_line_no_output(tmp_path, capsys, yaml_text, expected):
@@ -91,6 +99,11 @@ def test_validate_ok_and_bad(capsys):
     assert code == 0 and "161 points" in out
     code, _, err = _run(capsys, "validate", CONFIGS / "speed.yaml", "--set", "gear.module_mm=0")
     assert code == 2 and "gear.module_mm = 0" in _one_line(err)
+    # a single-contact file (facegear ehl) is validated as one, its own keys named
+    code, out, _ = _run(capsys, "validate", CONFIGS / "contact.yaml")
+    assert code == 0 and "single contact" in out
+    code, _, err = _run(capsys, "validate", CONFIGS / "contact.yaml", "--set", "contact.load_n=-9")
+    assert code == 2 and "contact.load_n = -9" in _one_line(err)
 
 
 def test_info_and_plot_of_missing_file(tmp_path, capsys):
