@@ -979,16 +979,33 @@ def load_config(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
 
 
 def check_gear_design(config: FacegearConfig, source: str) -> None:
-    """Refuse a face-gear design outside Litvin's undercut/pointing limits (ConfigError)."""
+    """Refuse a face-gear design outside Litvin's undercut/pointing limits, or blanks that do
+    not fit their gears (ConfigError): a pinion bore at or beyond the pinion's root circle (the
+    blank's mass came out negative: a math domain error at every point), a face-gear bore at or
+    beyond the inner radius of the teeth (the web that carries them would not exist)."""
     try:
         from facegear_cli.geometry import check_design, face_gear_design
     except ImportError:  # geometry subpackage not available in this build
         return
 
+    design = face_gear_design(config)
     try:
-        check_design(face_gear_design(config))
+        check_design(design)
     except ValueError as exc:
         raise ConfigError(f"{source}: {exc}") from None
+    bore = config.blank.pinion_bore_radius_mm
+    root = 1e3 * (design.pinion_pitch_radius - design.pinion_dedendum * design.module)
+    if not bore < root:
+        raise ConfigError(
+            f"{source}: blank.pinion_bore_radius_mm = {bore:g} must be below the pinion's root "
+            f"radius, {root:.4g} mm"
+        )
+    web = config.blank.face_gear_bore_radius_mm
+    if not web < config.gear.inner_radius_mm:
+        raise ConfigError(
+            f"{source}: blank.face_gear_bore_radius_mm = {web:g} must be below "
+            f"gear.inner_radius_mm = {config.gear.inner_radius_mm:g} (the web carries the teeth)"
+        )
 
 
 def load_contact_config(

@@ -177,23 +177,17 @@ def _global_compliance(design, youngs_modulus, poisson_ratio, bores):
 
 
 def check_ltca_inputs(config, source: str = "config") -> None:
-    """Refuse, as bad input, a configuration the LTCA cannot model (ConfigError)."""
-    from facegear_cli.config import ConfigError
-    from facegear_cli.geometry import face_gear_design
+    """Refuse, as bad input, a configuration the LTCA cannot model (ConfigError): what every
+    drive needs (:func:`facegear_cli.config.check_gear_design`: the design limits, blanks that
+    fit their gears), and a pinion bore, on which the LTCA's tooth foundation stands."""
+    from facegear_cli.config import ConfigError, check_gear_design
 
-    design = face_gear_design(config)
+    check_gear_design(config, source)
     bore = config.blank.pinion_bore_radius_mm
-    root = 1e3 * (design.pinion_pitch_radius - design.pinion_dedendum * design.module)
-    if not 0.0 < bore < root:
+    if not bore > 0.0:
         raise ConfigError(
             f"{source}: blank.pinion_bore_radius_mm = {bore:g}: the LTCA's tooth foundation needs "
-            f"a pinion bore in (0, {root:.4g}) mm (below the root radius)"
-        )
-    web = config.blank.face_gear_bore_radius_mm
-    if not web < config.gear.inner_radius_mm:
-        raise ConfigError(
-            f"{source}: blank.face_gear_bore_radius_mm = {web:g}: must be below "
-            f"gear.inner_radius_mm = {config.gear.inner_radius_mm:g} (the web carries the teeth)"
+            "a pinion bore above 0 mm (below the root radius)"
         )
 
 

@@ -50,6 +50,16 @@ def _one_line(err: str) -> str:
             "dynamics: {transmission_error_harmonics: [1, '0.5']}\n",
             "expected a number, not text '0.5'",
         ),
+        # blanks that do not fit their gears (Table 1: pinion root radius 41 mm, teeth from
+        # 164 mm): a negative pinion mass, a face gear without a web
+        (
+            "blank: {pinion_bore_radius_mm: 80}\n",
+            "blank.pinion_bore_radius_mm = 80 must be below the pinion's root radius, 41 mm",
+        ),
+        (
+            "blank: {face_gear_bore_radius_mm: 170}\n",
+            "blank.face_gear_bore_radius_mm = 170 must be below gear.inner_radius_mm = 164",
+        ),
     ],
 )
 def test_bad_yaml_exit_2_one_line_no_output(tmp_path, capsys, yaml_text, expected):
