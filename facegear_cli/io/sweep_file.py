@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import re
+import reprlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -751,6 +753,7 @@ def _read_sweep(path: Path) -> dict:
     except Exception as exc:  # OSError, RuntimeError, KeyError, UnicodeDecodeError from h5py
         raise SweepFileError(f"{path}: corrupt HDF5 file ({reason(exc)})") from None
     _check_layout(path, out)
+    _check_content(path, out)
     _fill_added(out)
     return out
 
@@ -770,6 +773,39 @@ def _fill_added(data: dict) -> None:
     if "mesh_cycle/pair_load_n" not in data:
         data["mesh_cycle/pair_load_n"] = np.full_like(data["mesh_cycle/load_sharing"], np.nan)
         data["units"]["mesh_cycle/pair_load_n"] = "N"
+
+
+#: Root attributes of every sweep or map file (DESIGN.md §5); without one the file was not
+#: written by facegear, or was damaged.
+_REQUIRED_ATTRS = (
+    "software", "version", "created", "config_yaml", "config_sha256", "sweep_key",
+    "schema_version", "shard",
+)  # fmt: skip
+_MOTION_LABEL = re.compile(r"(period-[1-9][0-9]*|quasi-periodic|chaotic|unresolved)?")
+_STATUS_LABEL = re.compile(r"(ok|not_converged|diverged|error: .*)?", re.S)
+
+
+def _check_content(path: Path, data: dict) -> None:
+    """Refuse a sweep file whose root attributes or class labels are not the contract's (§5):
+    a missing attribute, a shard that is not K/N, a motion or status outside the vocabulary
+    (an unfinished point has both empty)."""
+    missing = [key for key in _REQUIRED_ATTRS if key not in data["attrs"]]
+    if missing:
+        raise SweepFileError(
+            f"{path}: not a facegear sweep result (no root attribute {missing[0]!r})"
+        )
+    shard = str(data["attrs"]["shard"])
+    k, _, n = shard.partition("/")
+    if not (k.isdigit() and n.isdigit() and 1 <= int(k) <= int(n)):
+        raise SweepFileError(
+            f"{path}: corrupt sweep file (shard attribute {shard!r}, expected K/N)"
+        )
+    for name, pattern in (("motion", _MOTION_LABEL), ("status", _STATUS_LABEL)):
+        bad = next((v for v in np.ravel(data[name]) if not pattern.fullmatch(str(v))), None)
+        if bad is not None:
+            raise SweepFileError(
+                f"{path}: corrupt sweep file ({name} {reprlib.repr(str(bad))} is not a class)"
+            )
 
 
 def _check_layout(path: Path, data: dict) -> None:
@@ -915,6 +951,13 @@ def merge_sweeps(paths: list[str | Path], out: str | Path) -> int:
         raise SweepFileError(
             f"merge: shards {', '.join(map(str, missing))} of {n_shards} are missing"
         )
+    for path, shard in zip(paths, shards, strict=True):
+        unfinished = int(np.count_nonzero(np.asarray(shard["status"]) == ""))
+        if unfinished:
+            raise SweepFileError(
+                f"merge: {path} has {unfinished} unfinished points (its run was stopped); "
+                "complete it with the same command and --resume, then merge"
+            )
     order = sorted(range(len(shards)), key=lambda i: _shard_of(paths[i], shards[i]["attrs"])[0])
     shards = [shards[i] for i in order]
     try:

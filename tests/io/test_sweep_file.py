@@ -4,6 +4,7 @@ Kind 4 (contracts).
 """
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -205,3 +206,41 @@ def test_merge_refuses_mixed_configs_and_missing_shards(tmp_path):
     with pytest.raises(SweepFileError, match="missing"):
         merge_sweeps([s1], tmp_path / "m.h5")
     assert not (tmp_path / "m.h5").exists()
+
+
+@pytest.mark.parametrize(
+    ("damage", "expected"),
+    [
+        (lambda f: f.attrs.__delitem__("config_sha256"), "no root attribute 'config_sha256'"),
+        (lambda f: f.attrs.__delitem__("sweep_key"), "no root attribute 'sweep_key'"),
+        (lambda f: f.attrs.__setitem__("shard", "x/y"), "shard attribute 'x/y', expected K/N"),
+        (lambda f: f["motion"].__setitem__(1, "weird"), "motion 'weird' is not a class"),
+        (lambda f: f["status"].__setitem__(2, "fine"), "status 'fine' is not a class"),
+    ],
+)
+def test_a_file_outside_the_contract_is_refused(tmp_path, damage, expected):
+    # DESIGN.md §5: the root attributes and the class vocabulary of a sweep file; a file that
+    # breaks them was damaged or not written by facegear, and info, plot and merge refuse it
+    path = tmp_path / "r.h5"
+    with _create(path, range(3), 3) as w:
+        for i in range(3):
+            w.write(i, _record(i))
+    with h5py.File(path, "a") as f:
+        damage(f)
+    with pytest.raises(SweepFileError, match=re.escape(expected)):
+        read_sweep(path)
+
+
+def test_merge_refuses_an_unfinished_shard(tmp_path):
+    # a shard whose run was stopped has points without a class: merging it would write a
+    # "complete" file with holes; --resume completes the shard first
+    s1, s2 = tmp_path / "s1.h5", tmp_path / "s2.h5"
+    with _create(s1, [0, 2], 4, shard="1/2") as w:
+        w.write(0, _record(0))  # point 2 never finished
+    with _create(s2, [1, 3], 4, shard="2/2") as w:
+        for i in (1, 3):
+            w.write(i, _record(i))
+    with pytest.raises(SweepFileError, match="1 unfinished points .*--resume"):
+        merge_sweeps([s1, s2], tmp_path / "m.h5")
+    assert not (tmp_path / "m.h5").exists()
+    read_sweep(s1)  # the unfinished shard itself stays readable (info, plot)
