@@ -993,6 +993,15 @@ def check_gear_design(config: FacegearConfig, source: str) -> None:
         check_design(design)
     except ValueError as exc:
         raise ConfigError(f"{source}: {exc}") from None
+    check_blanks(config, source, design)
+
+
+def check_blanks(config: FacegearConfig, source: str, design=None) -> None:
+    """Refuse blanks that do not fit their gears (ConfigError; :func:`check_gear_design`)."""
+    if design is None:
+        from facegear_cli.geometry import face_gear_design
+
+        design = face_gear_design(config)
     bore = config.blank.pinion_bore_radius_mm
     root = 1e3 * (design.pinion_pitch_radius - design.pinion_dedendum * design.module)
     if not bore < root:

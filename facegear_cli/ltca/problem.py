@@ -177,12 +177,13 @@ def _global_compliance(design, youngs_modulus, poisson_ratio, bores):
 
 
 def check_ltca_inputs(config, source: str = "config") -> None:
-    """Refuse, as bad input, a configuration the LTCA cannot model (ConfigError): what every
-    drive needs (:func:`facegear_cli.config.check_gear_design`: the design limits, blanks that
-    fit their gears), and a pinion bore, on which the LTCA's tooth foundation stands."""
-    from facegear_cli.config import ConfigError, check_gear_design
+    """Refuse, as bad input, a configuration the LTCA cannot model (ConfigError): blanks that
+    fit their gears, as every drive needs (:func:`facegear_cli.config.check_blanks`; the loader
+    and the sweep's plan also check the design limits), and a pinion bore, on which the LTCA's
+    tooth foundation stands."""
+    from facegear_cli.config import ConfigError, check_blanks
 
-    check_gear_design(config, source)
+    check_blanks(config, source)
     bore = config.blank.pinion_bore_radius_mm
     if not bore > 0.0:
         raise ConfigError(
