@@ -209,13 +209,21 @@ class _Section(BaseModel):
         """A number key takes a number: pydantic's lax mode reads ``true`` as 1 and ``"5"`` as
         5, which turned ``--set sweep.points=true`` into a one-point sweep. (Its strict mode
         would refuse YAML lists for the tuple keys.)"""
-        if _numeric(cls.model_fields[info.field_name].annotation):
+        key = (cls, info.field_name)
+        numeric = _NUMERIC_FIELDS.get(key)
+        if numeric is None:
+            numeric = _NUMERIC_FIELDS[key] = _numeric(cls.model_fields[info.field_name].annotation)
+        if numeric:
             items = value if isinstance(value, list | tuple) else (value,)
             wrong = next((v for v in items if isinstance(v, bool | str)), None)
             if wrong is not None:
                 kind = "true/false" if isinstance(wrong, bool) else f"text {wrong!r}"
                 raise ValueError(f"expected a number, not {kind}")
         return value
+
+
+#: (section class, field name) -> whether the field is numeric (:func:`_numeric`), once each.
+_NUMERIC_FIELDS: dict[tuple[type, str], bool] = {}
 
 
 def _numeric(annotation) -> bool:
