@@ -443,7 +443,7 @@ def info(
             payload["map_y_key"] = attrs.get("map_y_key")
             payload["units_y"] = data["units"].get("parameter_y", "")
         payload.update(analysis)
-        typer.echo(json.dumps(payload))
+        _echo_json(payload)
         return
     _print_info(result, attrs, units, analysis, is_map, data)
 
@@ -550,7 +550,7 @@ def _info_compare(result: Path, data: dict, other: Path, as_json: bool) -> None:
     if as_json:
         payload = {"file": str(result), "compare": str(other), "sweep_key": key, "units": units}
         payload["differences"] = [d.to_dict() for d in table]
-        typer.echo(json.dumps(payload))
+        _echo_json(payload)
         return
     from rich.console import Console
     from rich.markup import escape
@@ -800,10 +800,27 @@ def _provenance(config) -> dict[str, str]:
     }
 
 
+def _echo_json(payload: dict) -> None:
+    """Print ``payload`` as one strict JSON object on stdout: a non-finite number (a friction
+    that is undefined, an infinite residual of a solve that failed) becomes null, since NaN and
+    Infinity are not JSON and strict parsers (JavaScript's, jq's) refuse them."""
+    typer.echo(json.dumps(_finite(payload), allow_nan=False))
+
+
+def _finite(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
 def _report(summary: dict, as_json: bool, title: str) -> None:
     """One JSON object on stdout for pipelines, or a table for people."""
     if as_json:
-        typer.echo(json.dumps(summary))
+        _echo_json(summary)
     else:
         _print_summary(title, summary)
 

@@ -17,6 +17,7 @@ Loading rules
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import math
 import re
@@ -1002,6 +1003,28 @@ def check_gear_design(config: FacegearConfig, source: str) -> None:
     except ValueError as exc:
         raise ConfigError(f"{source}: {exc}") from None
     check_blanks(config, source, design)
+    problem = _meshing_problem(design)
+    if problem:
+        g = config.gear
+        raise ConfigError(
+            f"{source}: gear (pinion_teeth = {g.pinion_teeth}, shaper_teeth = {g.shaper_teeth}, "
+            f"face_gear_teeth = {g.face_gear_teeth}, pressure_angle_deg = "
+            f"{g.pressure_angle_deg:g}, inner_radius_mm = {g.inner_radius_mm:g}, outer_radius_mm "
+            f"= {g.outer_radius_mm:g}): the drive does not mesh: {problem}"
+        )
+
+
+@functools.lru_cache(maxsize=64)
+def _meshing_problem(design) -> str:
+    """Why the unloaded TCA of ``design`` fails (a design inside every limit whose pitch point,
+    say, lies outside the tooth boundaries), or "" when it runs; once per design (~25 ms)."""
+    from facegear_cli.geometry import tca
+
+    try:
+        tca(design, pinion_speed=1.0)
+    except (ValueError, RuntimeError) as exc:
+        return str(exc)
+    return ""
 
 
 def check_blanks(config: FacegearConfig, source: str, design=None) -> None:

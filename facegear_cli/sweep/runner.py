@@ -309,7 +309,7 @@ class SweepPlan:
             keys.append(self.y.key)
         try:
             point = validate_mapping(FacegearConfig, data, self.source)
-            if any(k.startswith("gear.") for k in keys):
+            if any(k.startswith(("gear.", "blank.")) for k in keys):
                 check_gear_design(point, self.source)
             return _with_map_speed_range(_with_contact_ratio(point), self._speed_values())
         except ConfigError as exc:
@@ -440,6 +440,23 @@ def _validate_points(plan: SweepPlan) -> None:
 
         for point in plan.configs.values():
             check_ltca_inputs(point, plan.source)
+    if config.mesh.source == "analytic":  # the stand-in's limits (1 < contact ratio < 2, ...)
+        from facegear_cli.sweep.build import mesh_cycle
+
+        checked = set()
+        for index, point in plan.configs.items():
+            key = (point.gear.model_dump_json(), point.mesh.model_dump_json())
+            if key in checked:
+                continue
+            checked.add(key)
+            try:
+                mesh_cycle(point)
+            except ValueError as exc:
+                where = "map point" if plan.is_map else "sweep point"
+                raise ConfigError(
+                    f"{plan.source}: mesh.source = analytic at {where} {index}: {exc}; "
+                    "mesh.source = ltca models any contact ratio"
+                ) from None
     if config.mesh.source == "file":  # a bad table is bad input: refuse it before any work
         from facegear_cli.sweep.build import mesh_cycle
 

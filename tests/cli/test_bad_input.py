@@ -104,6 +104,38 @@ def test_output_directory_missing(tmp_path, capsys):
     assert "does not exist" in _one_line(err)
 
 
+NO_FACE = ["--set", "gear.face_width_mm=null"]
+
+
+@pytest.mark.parametrize(
+    ("settings", "expected"),
+    [
+        # inside every limit, but its pitch point lies outside the tooth boundaries (the TCA
+        # raised, exit 1, in validate, sweep, tca and mesh)
+        (
+            ["gear.pinion_teeth=23", "gear.shaper_teeth=24", "gear.face_gear_teeth=25",
+             "gear.inner_radius_mm=50.63", "gear.outer_radius_mm=56.57",
+             "blank.face_gear_bore_radius_mm=20.252"],
+            "the drive does not mesh: the pitch point lies outside the tooth boundaries",
+        ),
+        # meshes, but beyond the analytic stand-in cycle: a contact ratio of 2.35
+        (
+            ["gear.pressure_angle_deg=10", "gear.pinion_teeth=40", "gear.shaper_teeth=42",
+             "gear.face_gear_teeth=150", "gear.inner_radius_mm=299.715",
+             "gear.outer_radius_mm=334.185"],
+            "mesh.source = analytic at sweep point 0: analytic_mesh_cycle: contact_ratio=2.35",
+        ),
+    ],
+)  # fmt: skip
+def test_a_design_that_does_not_run_is_refused_up_front(tmp_path, capsys, settings, expected):
+    sets = [arg for item in settings for arg in ("--set", item)]
+    config = CONFIGS / "speed_analytic.yaml"
+    for command in (["validate", config], ["sweep", config, "-o", tmp_path / "o.h5", "-q"]):
+        code, _, err = _run(capsys, *command, *NO_FACE, *sets)
+        assert code == 2 and expected in _one_line(err)
+    assert not (tmp_path / "o.h5").exists()
+
+
 def test_validate_ok_and_bad(capsys):
     code, out, _ = _run(capsys, "validate", CONFIGS / "speed.yaml")
     assert code == 0 and "161 points" in out

@@ -108,3 +108,17 @@ def test_ehl_warns_when_the_grid_does_not_resolve_the_film(capsys):
     assert main(base + compact) == 0
     err = capsys.readouterr().err
     assert "discretization error" in err and "numerics.grid=257" in err
+
+
+def test_json_is_strict_where_the_solve_fails(tmp_path, capsys):
+    # a contact the solver cannot resolve on 33^2 (10 MN) has an undefined friction and an
+    # infinite residual: --json says null, never NaN or Infinity, which are not JSON
+    def refuse(constant):
+        raise ValueError(f"non-JSON constant {constant}")
+
+    code = _ehl(tmp_path / "c.h5", "numerics.grid=33", "contact.load_n=1e7")
+    stdout, _ = capsys.readouterr()
+    assert code == 0
+    summary = json.loads(stdout, parse_constant=refuse)
+    assert not summary["converged"]
+    assert any(value is None for value in summary.values())
