@@ -716,8 +716,8 @@ class EhlNumericsSection(_Section):
         description="Domain (x_inlet, x_outlet, y_half) in Hertz semi-axes, x along the main "
         "entrainment; null = from the Moes parameters and the ellipticity",
     )
-    levels: int | None = Field(None, ge=1, le=12, description="Multigrid levels; null = automatic")
-    tolerance: float | None = Field(None, gt=0.0, le=0.1, description="Convergence tolerance")
+    levels: int | None = Field(None, ge=1, le=10, description="Multigrid levels; null = automatic")
+    tolerance: float | None = Field(None, gt=0.0, lt=0.1, description="Convergence tolerance")
     thermal: bool = Field(False, description="Thermal EHL (film and solid energy equations)")
     film_accuracy: float = Field(
         0.02,
@@ -737,6 +737,14 @@ class EhlNumericsSection(_Section):
                     f"numerics.grid = {list(self.grid) if isinstance(self.grid, tuple) else n} "
                     "must be 2^k + 1 (17, 33, 65, 129, 257, ... up to 2049), or a pair of them "
                     "[along, across] the main entrainment, or null (automatic)"
+                )
+        if self.levels is not None:  # the coarsest grid keeps 5 nodes a side (ehl.model)
+            deepest = int(round(math.log2(min(sides) - 1))) - 2
+            if self.levels > deepest:
+                raise ValueError(
+                    f"numerics.levels = {self.levels} is too deep for numerics.grid = "
+                    f"{self.grid if not isinstance(self.grid, tuple) else list(self.grid)}: "
+                    f"allowed 1..{deepest}"
                 )
         return self
 

@@ -45,6 +45,13 @@ def test_ehl_json_file_and_figure(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("override", "expected"),
     [
+        # the documented bounds are the solver's: no value inside them is refused later, and a
+        # refusal names the dotted key
+        (
+            "numerics.levels=9",
+            "numerics.levels = 9 is too deep for numerics.grid = 129: allowed 1..5",
+        ),
+        ("numerics.tolerance=0.1", "numerics.tolerance = 0.1: outside the allowed range (0, 0.1)"),
         ("contact.load_n=-5", "contact.load_n = -5"),
         ("numerics.grid=100", "must be 2^k + 1"),
         ("contact.velocity_1_m_s=[0, 0]", "entrainment velocity"),
