@@ -63,8 +63,10 @@ def _main(
 def _bad_input_errors() -> tuple[type[Exception], ...]:
     from facegear_cli.config import ConfigError
     from facegear_cli.io.files import ResultFileError
+    from facegear_cli.ltca.maps import LtcaError
 
-    return (ConfigError, ResultFileError, BadInput)  # ResultFileError: SweepFileError, locks
+    # ResultFileError: SweepFileError, locks; LtcaError: inputs the LTCA cannot compute
+    return (ConfigError, ResultFileError, BadInput, LtcaError)
 
 
 def _check_output(

@@ -28,10 +28,12 @@ _kernels        : numba kernels: spline evaluation, pair deflection, load sharin
 """
 
 from facegear_cli.ltca.compliance import global_compliance
+from facegear_cli.ltca.maps import LtcaError
 from facegear_cli.ltca.problem import LtcaProblem, LtcaResult, ltca_problem
 from facegear_cli.ltca.spur import spur_mesh_stiffness
 
 __all__: list[str] = [
+    "LtcaError",
     "LtcaProblem",
     "LtcaResult",
     "global_compliance",

@@ -350,6 +350,12 @@ def _branch_coordinate(angles, pitch, lengths) -> tuple[np.ndarray, np.ndarray]:
     return branch, np.log(rho)
 
 
+class LtcaError(ValueError):
+    """The LTCA cannot give a mesh cycle for inputs inside every bound: no converged EHL
+    solution in a whole column of a map, or no positive mesh stiffness; one line saying which
+    and what to change. The CLI reports it as bad input (exit 2), a sweep point as its status."""
+
+
 # --------------------------------------------------------------------------------------------
 # The map
 # --------------------------------------------------------------------------------------------
@@ -419,6 +425,16 @@ class MapInterpolant:
             )
             for name, values in rmap.fields.items()
         }
+        empty = ~rmap.converged.any(axis=1)  # (position, speed) columns without a solution
+        if empty.any():
+            i, m = np.argwhere(empty)[0]
+            raise LtcaError(
+                f"the EHL response map has no converged solution at any load in {int(empty.sum())} "
+                f"of its {empty.size} (position, speed) columns (first: position {i + 1} of "
+                f"{empty.shape[0]}, {rmap.speeds[m] * 30.0 / math.pi:.4g} rpm): the EHL solver "
+                "does not resolve these contacts with these lubricant and operating values; "
+                "mesh.local_contact = hertz needs no film"
+            )
 
     def speed_slice(self, speed: float) -> dict:
         """Smart variables at one pinion speed [rad/s]: name -> (n_pos, n_load[, n_depth])."""

@@ -77,6 +77,7 @@ from facegear_cli.dynamics.mesh_cycle import MeshCycle
 from facegear_cli.ltca import _kernels
 from facegear_cli.ltca.maps import (
     LOAD_RANGE,
+    LtcaError,
     MapInterpolant,
     MapSpec,
     ResponseMap,
@@ -354,6 +355,14 @@ class LtcaProblem:
         mu = np.where(loaded, mu, 0.0)
         sharing = np.where(loaded, load / effective[:, None], 0.0)
         sign = np.where(loaded, self.tables["friction_sign"], 0.0)
+        bad = ~(np.isfinite(stiffness) & (stiffness > 0.0)) | ~loaded.any(axis=1)
+        if bad.any():
+            raise LtcaError(
+                f"the LTCA finds no loaded contact with a positive stiffness at {int(bad.sum())} "
+                f"of {bad.size} mesh phases (mesh force {float(effective[bad][0]):.3g} N): at "
+                "such a load the EHL film is about as thick as the teeth's elastic approach; "
+                "raise operating.input_torque_nm, or use mesh.local_contact = hertz"
+            )
         cycle = MeshCycle(
             phase=self.phase,
             stiffness=stiffness,

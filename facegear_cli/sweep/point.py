@@ -73,7 +73,14 @@ def run_point(config: FacegearConfig, seed: PointSeed | None = None) -> PointRec
         return _run_point(config, seed or PointSeed())
     except Exception as exc:  # recorded in the point's status; the sweep goes on
         log.debug("sweep point failed", exc_info=True)
-        return PointRecord(status=f"error: {type(exc).__name__}: {exc}")
+        from facegear_cli.config import ConfigError
+        from facegear_cli.ltca.maps import LtcaError
+
+        # our own one-line reasons stand alone; anything else keeps its class for a report
+        told = isinstance(exc, ConfigError | LtcaError)
+        return PointRecord(
+            status=f"error: {exc}" if told else f"error: {type(exc).__name__}: {exc}"
+        )
 
 
 def _mesh_problem(config: FacegearConfig):

@@ -217,3 +217,18 @@ def test_missing_output_directory(capsys, cache, tmp_path):
         tmp_path / "no" / "such" / "mesh.h5",
     )  # fmt: skip
     assert code == 2 and "does not exist" in err
+
+
+def test_a_film_the_solver_cannot_resolve_is_one_line(capsys, tmp_path):
+    # inside every bound, but with 0.1 mPa s the isothermal EHL solves of the maps do not
+    # converge at any load: exit 2 and one line that says so and what to change (the map's
+    # spline raised "`y` must contain only finite values", exit 1)
+    out_file = tmp_path / "mesh.h5"
+    code, out, err = _run(
+        capsys, "mesh", CONFIGS / "paper_table1.yaml", *SMALL, "--set", "mesh.local_contact=ehl",
+        "--set", "lubricant.viscosity_pa_s=1e-4", "--cache", tmp_path / "cache", "-o", out_file,
+    )  # fmt: skip
+    lines = [line for line in err.splitlines() if line.startswith("facegear: error")]
+    assert code == 2 and len(lines) == 1 and out == ""
+    assert "no converged solution at any load" in lines[0] and "hertz" in lines[0]
+    assert not out_file.exists()
