@@ -197,19 +197,18 @@ def check_design(design: FaceGearDesign) -> None:
     """
     check_basic(design)
     limits = face_width_limits(design)
+    # shown to 0.01 mm and rounded inwards, so that a radius shown inside the range is allowed
+    lo = f"{math.ceil(limits.inner_radius_limit * 1e5) / 100:.2f}"
+    hi = f"{math.floor(limits.outer_radius_limit * 1e5) / 100:.2f}"
     if design.inner_radius < limits.inner_radius_limit:
         raise ValueError(
             f"gear.inner_radius_mm = {design.inner_radius * 1e3:.6g} is below the undercut limit "
-            f"{limits.inner_radius_limit * 1e3:.1f} mm (the face gear is undercut inside it; "
-            f"allowed {limits.inner_radius_limit * 1e3:.1f}..{limits.outer_radius_limit * 1e3:.1f}"
-            " mm)"
+            f"{lo} mm (the face gear is undercut inside it; allowed {lo}..{hi} mm)"
         )
     if design.outer_radius > limits.outer_radius_limit:
         raise ValueError(
             f"gear.outer_radius_mm = {design.outer_radius * 1e3:.6g} exceeds the pointing limit "
-            f"{limits.outer_radius_limit * 1e3:.1f} mm (teeth become pointed beyond it; "
-            f"allowed {limits.inner_radius_limit * 1e3:.1f}..{limits.outer_radius_limit * 1e3:.1f}"
-            " mm)"
+            f"{hi} mm (teeth become pointed beyond it; allowed {lo}..{hi} mm)"
         )
 
 

@@ -39,7 +39,9 @@ def test_outer_radius_beyond_pointing_limit_is_refused(table1):
         check_design(bad)
     message = str(info.value)
     assert "gear.outer_radius_mm" in message and "pointing limit" in message
-    assert f"{limit * 1e3:.1f} mm" in message and "\n" not in message
+    # shown to 0.01 mm, rounded inwards (a radius shown inside the range is allowed)
+    shown = math.floor(limit * 1e5) / 100
+    assert f"{shown:.2f} mm" in message and "\n" not in message and shown <= limit * 1e3
     check_design(replace(table1, outer_radius=limit - 1e-4, face_width=limit - 1e-4 - 164e-3))
 
 
@@ -50,7 +52,8 @@ def test_inner_radius_below_undercut_limit_is_refused(table1):
         check_design(bad)
     message = str(info.value)
     assert "gear.inner_radius_mm" in message and "undercut limit" in message
-    assert f"{limit * 1e3:.1f} mm" in message and "\n" not in message
+    shown = math.ceil(limit * 1e5) / 100
+    assert f"{shown:.2f} mm" in message and "\n" not in message and shown >= limit * 1e3
     check_design(replace(table1, inner_radius=limit + 1e-4, face_width=189e-3 - limit - 1e-4))
 
 
