@@ -208,8 +208,13 @@ def _compliance_of(config, design):
         return _global_compliance(
             design, config.material.youngs_modulus_pa, config.material.poisson_ratio, bores
         )
-    except ValueError as exc:
-        raise ConfigError(f"blank: {exc}") from None
+    except ValueError as exc:  # the pinion's rack-generated tooth, the face gear's sections
+        g = config.gear
+        raise ConfigError(
+            f"gear (pinion_teeth = {g.pinion_teeth}, face_gear_teeth = {g.face_gear_teeth}, "
+            f"module_mm = {g.module_mm:g}, pressure_angle_deg = {g.pressure_angle_deg:g}): the "
+            f"LTCA's tooth model cannot take this design: {exc}"
+        ) from None
 
 
 def unloaded_separation(transmission_error, normal_arm, active) -> np.ndarray:
@@ -568,11 +573,11 @@ def ltca_problem(config, *, jobs: int = 1, cache_dir=None, progress=None, compli
     spec = map_spec(config)
     design = spec.design
     path = _contact_path(design)
+    if compliance is None:  # first: a design the tooth model refuses is refused before the maps
+        compliance = _compliance_of(config, design)
     rmap, status, file = load_or_build(
         spec, path, cache_dir=cache_dir, jobs=jobs, progress=progress
     )
-    if compliance is None:
-        compliance = _compliance_of(config, design)
     speed = config.operating.pinion_speed_rpm * RPM
     phase, positions, in_contact = _phase_positions(path, config.mesh.phase_points)
     flat = positions.ravel()

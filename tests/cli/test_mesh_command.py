@@ -192,6 +192,14 @@ def test_existing_output_needs_overwrite(capsys, cache, tmp_path):
         ("operating.input_torque_nm=-400", "operating.input_torque_nm = -400"),
         ("gear.inner_radius_mm=150 gear.face_width_mm=null", "undercut limit"),
         ("blank.pinion_bore_radius_mm=0", "blank.pinion_bore_radius_mm = 0"),
+        # inside every limit, but the pinion's rack-generated tooth is undercut (refused after
+        # the maps were built, as 'blank: teeth = 40 ...')
+        (
+            "gear.pressure_angle_deg=10 gear.pinion_teeth=40 gear.shaper_teeth=42 "
+            "gear.face_gear_teeth=150 gear.face_width_mm=null gear.inner_radius_mm=299.715 "
+            "gear.outer_radius_mm=334.185",
+            "the LTCA's tooth model cannot take this design: teeth = 40 is undercut by the rack",
+        ),
         ("mesh.local_contact=wet", "mesh.local_contact"),
         ("mesh.map_loads=2", "mesh.map_loads = 2"),
     ],
