@@ -720,10 +720,10 @@ def _finish(prob, fine, result: _Attempt, t_start, numerics):
         )
     msg += result.note
     if np.isfinite(film).all() and film.min() <= 0.0:
-        conv = False
-        msg += (
-            "; the film closes (h <= 0): the grid does not resolve this contact, use a finer "
-            "grid or a shorter domain"
+        conv = False  # whatever the iteration did ("converged in 17 cycles" read as a success)
+        msg = (
+            "the film closes (h <= 0): the grid does not resolve this contact, use a finer grid "
+            f"or a shorter domain (the iteration: {msg})"
         )
     return ContactSolution(
         x=x,
