@@ -19,6 +19,7 @@ import pytest
 from facegear_cli.config import load_config
 from facegear_cli.io.sweep_file import merge_sweeps, read_sweep
 from facegear_cli.ltca import cache
+from facegear_cli.sweep import build
 from facegear_cli.sweep.coupling import relative_change
 from facegear_cli.sweep.runner import plan_sweep, run_sweep
 
@@ -43,6 +44,8 @@ def fresh_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("FACEGEAR_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(cache, "_LOADED", {})
     monkeypatch.setattr(cache, "STATS", cache.collections.Counter())
+    # the LTCA problems a process keeps (an earlier test's equal problem skipped the map reads)
+    monkeypatch.setattr(build, "_LTCA_PROBLEMS", {})
     return tmp_path / "cache" / "ehl-maps"
 
 
@@ -62,6 +65,7 @@ def test_coupled_sweep_reuses_maps_when_only_dynamics_change(tiny_config, tmp_pa
     assert data["mesh_cycle/pair_load_n"].shape == (2, 32, 2)
 
     cache._LOADED.clear()  # as a new process would start
+    build._LTCA_PROBLEMS.clear()
     changed = load_config(
         tiny_config,
         [
