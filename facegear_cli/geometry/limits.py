@@ -196,7 +196,15 @@ def check_design(design: FaceGearDesign) -> None:
         value and the limit in mm (or the basic parameter at fault).
     """
     check_basic(design)
-    limits = face_width_limits(design)
+    try:
+        limits = face_width_limits(design)
+    except ValueError as exc:  # no top land to measure: the basic parameters are at fault
+        raise ValueError(
+            f"gear (pinion_teeth = {design.pinion_teeth}, shaper_teeth = {design.shaper_teeth}, "
+            f"face_gear_teeth = {design.face_gear_teeth}, pressure_angle_deg = "
+            f"{math.degrees(design.pressure_angle):.4g}): the face gear's undercut and pointing "
+            f"limits do not exist for these teeth ({exc})"
+        ) from None
     # shown to 0.01 mm and rounded inwards, so that a radius shown inside the range is allowed
     lo = f"{math.ceil(limits.inner_radius_limit * 1e5) / 100:.2f}"
     hi = f"{math.floor(limits.outer_radius_limit * 1e5) / 100:.2f}"

@@ -118,6 +118,12 @@ NO_FACE = ["--set", "gear.face_width_mm=null"]
              "blank.face_gear_bore_radius_mm=20.252"],
             "the drive does not mesh: the pitch point lies outside the tooth boundaries",
         ),
+        # 10 deg on Table 1's teeth: no top land to measure Litvin's limits on (the message
+        # named no key)
+        (
+            ["gear.pressure_angle_deg=10"],
+            "pressure_angle_deg = 10): the face gear's undercut and pointing limits do not exist",
+        ),
         # meshes, but beyond the analytic stand-in cycle: a contact ratio of 2.35
         (
             ["gear.pressure_angle_deg=10", "gear.pinion_teeth=40", "gear.shaper_teeth=42",
