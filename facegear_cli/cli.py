@@ -411,16 +411,16 @@ def info(
 ) -> None:
     """Print the regimes of a sweep (and coexisting attractors, boundaries, bifurcations), the
     area of each motion class on a map, or the summary of a tca, ehl or mesh file."""
-    from facegear_cli.io.file_summary import SUMMARY_KINDS, file_kind, read_summary
+    from facegear_cli.io.file_summary import SUMMARY_KINDS, read_summary
     from facegear_cli.io.files import read_checked
     from facegear_cli.io.sweep_file import read_sweep
     from facegear_cli.sweep.regimes import summary
 
-    kind = read_checked(file_kind, result)
+    stored = read_checked(read_summary, result)
+    kind = stored["kind"]
     if kind in SUMMARY_KINDS:
         if compare is not None:
             raise BadInput(f"--compare: {result} is a {kind} file; --compare compares two sweeps")
-        stored = read_checked(read_summary, result)
         return _report({"file": str(result), **stored}, as_json, f"{result.name}: {kind} file")
     data = read_sweep(result)
     if compare is not None:

@@ -17,7 +17,6 @@ Loading rules
 from __future__ import annotations
 
 import copy
-import functools
 import hashlib
 import math
 import re
@@ -1022,14 +1021,14 @@ def check_gear_design(config: FacegearConfig, source: str) -> None:
         )
 
 
-@functools.lru_cache(maxsize=64)
 def _meshing_problem(design) -> str:
     """Why the unloaded TCA of ``design`` fails (a design inside every limit whose pitch point,
-    say, lies outside the tooth boundaries), or "" when it runs; once per design (~25 ms)."""
-    from facegear_cli.geometry import tca
+    say, lies outside the tooth boundaries), or "" when it runs; the TCA (~25 ms) is the one
+    the rest of the run reuses (:func:`facegear_cli.geometry.unit_speed_path`)."""
+    from facegear_cli.geometry import unit_speed_path
 
     try:
-        tca(design, pinion_speed=1.0)
+        unit_speed_path(design)
     except (ValueError, RuntimeError) as exc:
         return str(exc)
     return ""

@@ -20,7 +20,7 @@ surfaces   : plain-numpy access to the surfaces (points, normals, generated face
 
 from facegear_cli.geometry.design import FaceGearDesign, face_gear_design
 from facegear_cli.geometry.limits import FaceWidthLimits, check_design, face_width_limits
-from facegear_cli.geometry.tca import ContactPath, contact_at, tca
+from facegear_cli.geometry.tca import ContactPath, contact_at, tca, unit_speed_path
 
 __all__ = [
     "FaceGearDesign",
@@ -29,6 +29,7 @@ __all__ = [
     "face_width_limits",
     "check_design",
     "tca",
+    "unit_speed_path",
     "contact_at",
     "ContactPath",
 ]

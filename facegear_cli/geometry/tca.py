@@ -44,6 +44,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, fields, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -636,4 +637,14 @@ def tca(
     )
 
 
-__all__ = ["ContactPath", "tca", "contact_at"]
+@lru_cache(maxsize=32)
+def unit_speed_path(design: FaceGearDesign) -> ContactPath:
+    """:func:`tca` of ``design`` at unit pinion speed, once per design and process.
+
+    The one TCA the configuration check, the analytic cycle's contact ratio and the LTCA share
+    (each took its own cached copy); a path at another speed is ``.at_speed(omega)``.
+    """
+    return tca(design, pinion_speed=1.0)
+
+
+__all__ = ["ContactPath", "tca", "contact_at", "unit_speed_path"]

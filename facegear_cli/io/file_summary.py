@@ -24,7 +24,7 @@ import numpy as np
 
 from facegear_cli.io.files import ResultFileError, open_result, reason
 
-__all__ = ["SUMMARY_KINDS", "file_kind", "read_summary"]
+__all__ = ["SUMMARY_KINDS", "file_kind", "kind_of", "read_summary"]
 
 #: The kinds whose root attributes are their summary (a sweep's is computed by its reader).
 SUMMARY_KINDS = ("ehl", "mesh", "tca")
@@ -35,39 +35,44 @@ _PROVENANCE = ("software", "version", "created", "config_sha256")
 _LEFT_OUT = ("config_yaml",)
 
 
+def kind_of(f) -> str | None:
+    """The kind of the open HDF5 file ``f`` (module docstring), None when it is none of them."""
+    if "status" in f and ("parameter" in f or "parameter_x" in f):
+        return "sweep"
+    if "pressure_pa" in f:
+        return "ehl"
+    if "pair_load_n" in f and "stiffness_n_per_m" in f:
+        return "mesh"
+    return "tca" if "pinion_angle_rad" in f else None
+
+
 def file_kind(path: str | os.PathLike) -> str | None:
-    """``"sweep"``, ``"ehl"``, ``"mesh"`` or ``"tca"`` (module docstring), None for an HDF5 file
-    that is none of them; :class:`ResultFileError` for a file that is missing or not HDF5."""
+    """:func:`kind_of` the file ``path``; :class:`ResultFileError` for a file that is missing,
+    not HDF5 or damaged."""
     with open_result(path) as f:
         try:
-            if "status" in f and ("parameter" in f or "parameter_x" in f):
-                return "sweep"
-            if "pressure_pa" in f:
-                return "ehl"
-            if "pair_load_n" in f and "stiffness_n_per_m" in f:
-                return "mesh"
-            return "tca" if "pinion_angle_rad" in f else None
+            return kind_of(f)
         except Exception as exc:  # damaged metadata: h5py raises KeyError, RuntimeError, ...
             raise ResultFileError(f"{path}: corrupt HDF5 file ({reason(exc)})") from None
 
 
 def read_summary(path: str | os.PathLike) -> dict:
-    """``{kind, <root attributes>}`` of an ``ehl``, ``mesh`` or ``tca`` file, as plain values.
+    """``{kind, <root attributes>}`` of an ``ehl``, ``mesh`` or ``tca`` file, as plain values;
+    ``{kind}`` alone for another file (a sweep's summary is computed from its datasets,
+    :func:`facegear_cli.io.sweep_file.read_sweep`), so one read says which it is.
 
     Raises
     ------
     ResultFileError
-        The file is missing, not HDF5, damaged, or of another kind (a sweep is read with
-        :func:`facegear_cli.io.sweep_file.read_sweep`).
+        The file is missing, not HDF5 or damaged.
     """
-    kind = file_kind(path)
-    if kind not in SUMMARY_KINDS:
-        what = "a sweep or map" if kind == "sweep" else "not a facegear file"
-        raise ResultFileError(f"{path}: {what}; expected a file of facegear tca, ehl or mesh -o")
     with open_result(path) as f:
         try:
+            kind = kind_of(f)
+            if kind not in SUMMARY_KINDS:
+                return {"kind": kind}
             attrs = {k: _plain(v) for k, v in f.attrs.items() if k not in _LEFT_OUT}
-        except Exception as exc:
+        except Exception as exc:  # damaged metadata: h5py raises KeyError, RuntimeError, ...
             raise ResultFileError(f"{path}: corrupt HDF5 file ({reason(exc)})") from None
     first = {k: attrs.pop(k) for k in _PROVENANCE if k in attrs}
     return {"kind": kind, **first, **attrs}

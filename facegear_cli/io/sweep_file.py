@@ -35,6 +35,7 @@ import h5py
 import numpy as np
 
 from facegear_cli.io._hdf5 import dimension_scale, software_attrs
+from facegear_cli.io.file_summary import kind_of
 from facegear_cli.io.files import (
     OutputWriteError,
     ResultFileError,
@@ -729,7 +730,7 @@ def _read_sweep(path: Path) -> dict:
     out: dict = {}
     try:
         with f:
-            if ("parameter" not in f and "parameter_x" not in f) or "status" not in f:
+            if kind_of(f) != "sweep":
                 raise SweepFileError(f"{path}: not a facegear sweep result (no parameter/status)")
             out["attrs"] = {k: _attr(v) for k, v in f.attrs.items()}
 
@@ -795,8 +796,7 @@ def _check_content(path: Path, data: dict) -> None:
             f"{path}: not a facegear sweep result (no root attribute {missing[0]!r})"
         )
     shard = str(data["attrs"]["shard"])
-    k, _, n = shard.partition("/")
-    if not (k.isdigit() and n.isdigit() and 1 <= int(k) <= int(n)):
+    if _parse_shard(shard) is None:
         raise SweepFileError(
             f"{path}: corrupt sweep file (shard attribute {shard!r}, expected K/N)"
         )
@@ -936,7 +936,7 @@ def merge_sweeps(paths: list[str | Path], out: str | Path) -> int:
                     f"merge: {path} was computed from another {what} than {paths[0]} "
                     f"({key} differs); only shards of one sweep can be merged"
                 )
-        k, n = _shard_of(path, attrs)
+        k, n = _shard_of(attrs)
         counts.add(n)
         if k in seen:
             raise SweepFileError(f"merge: {path} and {seen[k]} are both shard {k}/{n}")
@@ -958,7 +958,7 @@ def merge_sweeps(paths: list[str | Path], out: str | Path) -> int:
                 f"merge: {path} has {unfinished} unfinished points (its run was stopped); "
                 "complete it with the same command and --resume, then merge"
             )
-    order = sorted(range(len(shards)), key=lambda i: _shard_of(paths[i], shards[i]["attrs"])[0])
+    order = sorted(range(len(shards)), key=lambda i: _shard_of(shards[i]["attrs"])[0])
     shards = [shards[i] for i in order]
     try:
         total = int(first["n_points_total"])
@@ -1030,13 +1030,18 @@ def merge_sweeps(paths: list[str | Path], out: str | Path) -> int:
     return int(index.size)
 
 
-def _shard_of(path, attrs: dict) -> tuple[int, int]:
-    """(K, N) of a file's ``shard`` attribute "K/N"."""
-    text = str(attrs.get("shard", "1/1"))
+def _parse_shard(text: str) -> tuple[int, int] | None:
+    """(K, N) of a ``shard`` attribute "K/N" with 1 <= K <= N, or None."""
     k, _, n = text.partition("/")
     if not (k.isdigit() and n.isdigit() and 1 <= int(k) <= int(n)):
-        raise SweepFileError(f"merge: {path} has the shard attribute {text!r}, expected K/N")
+        return None
     return int(k), int(n)
+
+
+def _shard_of(attrs: dict) -> tuple[int, int]:
+    """(K, N) of the ``shard`` attribute of a file from :func:`read_sweep` (which refuses a
+    file without a valid one)."""
+    return _parse_shard(str(attrs["shard"]))
 
 
 def _trailing_shapes(data: dict) -> dict[str, tuple]:

@@ -155,11 +155,11 @@ def map_spec(config) -> MapSpec:
     )
 
 
-@lru_cache(maxsize=8)
 def _contact_path(design):
-    from facegear_cli.geometry import tca
+    """The design's unit-speed TCA (:func:`facegear_cli.geometry.unit_speed_path`)."""
+    from facegear_cli.geometry import unit_speed_path
 
-    return tca(design, pinion_speed=1.0)
+    return unit_speed_path(design)
 
 
 @lru_cache(maxsize=8)

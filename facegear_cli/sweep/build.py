@@ -132,18 +132,13 @@ def gear_model(config: FacegearConfig, mean_stiffness: float):
     return dataclasses.replace(model, mesh_damping=c_m)
 
 
-@lru_cache(maxsize=32)
-def _tca_contact_ratio(design) -> float:
-    from facegear_cli.geometry import tca
-
-    return float(tca(design, pinion_speed=1.0).contact_ratio)
-
-
 def contact_ratio(config: FacegearConfig) -> float:
     """Contact ratio: the configured one, else the TCA's (cached per design)."""
     if config.mesh.contact_ratio is not None:
         return config.mesh.contact_ratio
-    return _tca_contact_ratio(face_gear_design(config))
+    from facegear_cli.geometry import unit_speed_path
+
+    return float(unit_speed_path(face_gear_design(config)).contact_ratio)
 
 
 @lru_cache(maxsize=8)
